@@ -71,17 +71,17 @@ class RobotCfg:
             **{f"{leg}_thigh_joint": 0.9 for leg in ("FL", "FR", "RL", "RR")},
             **{f"{leg}_calf_joint": -1.8 for leg in ("FL", "FR", "RL", "RR")},
             "waist": 0.0,
-            "shoulder": -0.6,
-            "elbow": 0.5,
+            "shoulder": 0.46,
+            "elbow": 1.06,
             "forearm_roll": 0.0,
-            "wrist_angle": 0.1,
+            "wrist_angle": -1.52,
             "wrist_rotate": 0.0,
             GRIPPER_JOINT: 0.0135,
         }
     )
     legs: JointGroupCfg = JointGroupCfg(
-        stiffness=(40.0,) * 12,
-        damping=(1.0,) * 12,
+        stiffness=(60.0,) * 12,
+        damping=(1.5,) * 12,
         effort_limit=(23.7, 23.7, 45.43) * 4,
         velocity_limit=(30.1, 30.1, 15.7) * 4,
         armature=(0.01,) * 12,
@@ -94,11 +94,11 @@ class RobotCfg:
         armature=(0.02, 0.04, 0.03, 0.005, 0.005, 0.002),
     )
     gripper: JointGroupCfg = JointGroupCfg(
-        stiffness=(2000.0,),
-        damping=(20.0,),
+        stiffness=(4000.0,),
+        damping=(40.0,),
         effort_limit=(40.0,),
         velocity_limit=(1.0,),
-        armature=(0.005,),
+        armature=(0.02,),
     )
 
     def per_joint(self, attribute: str) -> list[float]:

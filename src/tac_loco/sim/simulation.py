@@ -1,0 +1,305 @@
+"""Batched Newton simulation of the tactile loco-manipulation scene with zero-copy torch views.
+
+One ``step()`` is one control step: ``decimation`` SolverMuJoCo substeps, the per-substep callbacks (Warp kernels
+such as the object's external force) and the contact-force reduction, captured once as a Warp graph and replayed.
+Writes into the torch views (``joint_target``, ``object_wrench``) are seen by the replayed graph because the views
+alias the Warp arrays the graph reads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import warp as wp
+
+import newton
+from tac_loco.robots import go2_wx250s as robot
+from tac_loco.sim.contact_forces import CONTACT_SLOTS, launch_contact_forces
+from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
+
+SubstepCallback = Callable[["Simulation"], None]
+"""Called inside the captured graph before every physics substep; it may only launch Warp work."""
+
+
+@dataclass
+class SimData:
+    """Torch views (num_envs, ...) of the simulation state. World frame unless said otherwise."""
+
+    joint_pos: torch.Tensor
+    """(N, 19) actuated joint positions in ``ACTUATED_JOINTS`` order (gripper: left-finger half gap, m)."""
+    joint_vel: torch.Tensor
+    joint_torque: torch.Tensor
+    """(N, 19) actuator torque/force of the last substep, after effort clipping."""
+    joint_target: torch.Tensor
+    """(N, 19) writable PD position targets; the mimic finger's target follows the gripper's."""
+    root_pose: torch.Tensor
+    """(N, 7) trunk (x, y, z, qx, qy, qz, qw)."""
+    root_vel: torch.Tensor
+    """(N, 6) trunk linear velocity of the COM, angular velocity."""
+    body_pose: torch.Tensor
+    """(N, B, 7) every robot body and the object (last)."""
+    body_vel: torch.Tensor
+    object_pose: torch.Tensor
+    object_vel: torch.Tensor
+    contact_force: torch.Tensor
+    """(N, len(CONTACT_SLOTS), 3) net contact force on each slot's body from the last substep."""
+    object_wrench: torch.Tensor
+    """(N, 6) external force and torque applied to the object's COM every substep (world frame), writable."""
+
+    @property
+    def pad_contact_force(self) -> torch.Tensor:
+        """(N, 2, 3) force on the left and right pads."""
+        return self.contact_force[:, 0:2]
+
+    @property
+    def foot_contact_force(self) -> torch.Tensor:
+        """(N, 4, 3) force on each foot, ``FOOT_GEOMS`` order."""
+        return self.contact_force[:, 2:6]
+
+
+class Simulation:
+    """N worlds of the Go2 + WidowX 250s + grasped object scene, stepped by SolverMuJoCo."""
+
+    def __init__(self, cfg: SceneCfg) -> None:
+        self.cfg = cfg
+        self.num_envs = cfg.num_envs
+        self.device = cfg.device
+        self.physics_dt = cfg.physics.physics_dt
+        self.decimation = cfg.physics.decimation
+        self.control_dt = self.physics_dt * self.decimation
+        if self.decimation < 1:
+            raise ValueError(f"physics.decimation={self.decimation} must be >= 1")
+        self.model = build_model(cfg)
+        self._silence_solver_warnings = cfg.physics.silence_solver_warnings
+        self.solver = newton.solvers.SolverMuJoCo(
+            self.model,
+            use_mujoco_contacts=True,
+            iterations=cfg.physics.iterations,
+            ls_iterations=cfg.physics.ls_iterations,
+            cone=cfg.physics.cone,
+            impratio=cfg.physics.impratio,
+            nconmax=cfg.physics.nconmax,
+            njmax=cfg.physics.njmax,
+        )
+        self.state = self.model.state()
+        self._next_state = self.model.state()
+        self.control = self.model.control()
+        newton.eval_fk(self.model, self.model.joint_q, self.model.joint_qd, self.state)
+        self._substep_callbacks: list[SubstepCallback] = []
+        self._init_indices()
+        self._init_views()
+        self._initial_joint_q = wp.to_torch(self.model.joint_q).clone().view(self.num_envs, -1)
+        self._graph = None
+
+    # ------------------------------------------------------------------ layout
+    def _init_indices(self) -> None:
+        n = self.num_envs
+        self.coords_per_env = self.model.joint_coord_count // n
+        self.dofs_per_env = self.model.joint_dof_count // n
+        self.bodies_per_env = self.model.body_count // n
+        labels = self.model.body_label[: self.bodies_per_env]
+        self.body_names = [label.rsplit("/", 1)[-1] for label in labels]
+        joint_labels = [label.rsplit("/", 1)[-1] for label in self.model.joint_label[: self.model.joint_count // n]]
+        q_start = self.model.joint_q_start.numpy()
+        qd_start = self.model.joint_qd_start.numpy()
+        joints = [joint_labels.index(name) for name in robot.ACTUATED_JOINTS]
+        self.actuated_coords = torch.tensor(q_start[joints], device=self.device)
+        self.actuated_dofs = torch.tensor(qd_start[joints], device=self.device)
+        self.mimic_coord = int(q_start[joint_labels.index(robot.MIMIC_JOINT)])
+        self.mimic_dof = int(qd_start[joint_labels.index(robot.MIMIC_JOINT)])
+        self.trunk_body = body_index(labels, robot.TRUNK_BODY)
+        self.ee_body = body_index(labels, robot.EE_BODY)
+        self.object_body = body_index(labels, "object")
+        self.object_coord = self.coords_per_env - 7
+        self.object_dof = self.dofs_per_env - 6
+        self.env_origins = torch.tensor(env_origins(self.model, n), device=self.device, dtype=torch.float32)
+        self.default_joint_pos = torch.tensor(default_joint_pos(self.cfg), device=self.device)
+        lower = self.model.joint_limit_lower.numpy()[: self.dofs_per_env]
+        upper = self.model.joint_limit_upper.numpy()[: self.dofs_per_env]
+        dofs = qd_start[joints]
+        self.joint_limits = torch.tensor(np.stack([lower[dofs], upper[dofs]], axis=1), device=self.device)
+        self._slot_of_geom = self._contact_slot_table()
+        self._contact_force = wp.zeros((n, len(CONTACT_SLOTS), 3), dtype=float, device=self.device)
+        self._object_wrench = wp.zeros(n, dtype=wp.spatial_vector, device=self.device)
+        self._gripper_index = robot.ACTUATED_JOINTS.index(robot.GRIPPER_JOINT)
+
+    def _contact_slot_table(self) -> wp.array:
+        """Map each MuJoCo geom (same indices in every world) to its ``CONTACT_SLOTS`` entry or -1."""
+        shapes_per_env = (self.model.shape_count - 1) // self.num_envs  # the ground plane is last
+        shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[:shapes_per_env]]
+        trunk_shapes = {
+            i for i, body in enumerate(self.model.shape_body.numpy()[:shapes_per_env])
+            if self.body_names[body] not in robot.FEET_BODIES + robot.PAD_BODIES and body != self.object_body
+            and shape_names[i] not in robot.FOOT_GEOMS
+        }  # fmt: skip
+        geom_to_shape = self.solver.mjc_geom_to_newton_shape.numpy()[0]
+        slots = np.full(len(geom_to_shape), -1, dtype=np.int32)
+        named = dict(zip(robot.PAD_GEOMS + robot.FOOT_GEOMS, range(6), strict=True))
+        for geom, shape in enumerate(geom_to_shape):
+            if shape < 0 or shape >= shapes_per_env:
+                continue
+            if shape_names[shape] in named:
+                slots[geom] = named[shape_names[shape]]
+            elif shape in trunk_shapes:
+                slots[geom] = CONTACT_SLOTS.index("trunk")
+        missing = set(range(6)) - set(slots.tolist())
+        if missing:
+            raise RuntimeError(f"contact slots {[CONTACT_SLOTS[i] for i in sorted(missing)]} have no MuJoCo geom")
+        return wp.array(slots, dtype=int, device=self.device)
+
+    def _init_views(self) -> None:
+        n = self.num_envs
+        joint_q = wp.to_torch(self.state.joint_q).view(n, self.coords_per_env)
+        joint_qd = wp.to_torch(self.state.joint_qd).view(n, self.dofs_per_env)
+        target_q = wp.to_torch(self.control.joint_target_q).view(n, self.coords_per_env)
+        body_q = wp.to_torch(self.state.body_q).view(n, self.bodies_per_env, 7)
+        body_qd = wp.to_torch(self.state.body_qd).view(n, self.bodies_per_env, 6)
+        self._joint_q, self._joint_qd, self._target_q = joint_q, joint_qd, target_q
+        first, last = int(self.actuated_coords[0]), int(self.actuated_coords[-1]) + 1
+        first_dof, last_dof = int(self.actuated_dofs[0]), int(self.actuated_dofs[-1]) + 1
+        if last - first != robot.NUM_ACTUATED or last_dof - first_dof != robot.NUM_ACTUATED:
+            raise RuntimeError("actuated joints are not contiguous in the model; views would need copies")
+        self._actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
+        self._actuator_order = self._actuator_permutation()
+        self.data = SimData(
+            joint_pos=joint_q[:, first:last],
+            joint_vel=joint_qd[:, first_dof:last_dof],
+            joint_torque=torch.zeros(n, robot.NUM_ACTUATED, device=self.device),
+            joint_target=target_q[:, first:last],
+            root_pose=body_q[:, self.trunk_body],
+            root_vel=body_qd[:, self.trunk_body],
+            body_pose=body_q,
+            body_vel=body_qd,
+            object_pose=body_q[:, self.object_body],
+            object_vel=body_qd[:, self.object_body],
+            contact_force=wp.to_torch(self._contact_force),
+            object_wrench=wp.to_torch(self._object_wrench),
+        )
+
+    def _actuator_permutation(self) -> torch.Tensor:
+        """Column of ``mjw_data.actuator_force`` for each actuated joint."""
+        to_target = self.solver.mjc_actuator_to_newton_target_q_idx.numpy()
+        coords = (to_target % self.coords_per_env) if to_target.ndim == 1 else to_target[0]
+        order = [int(np.flatnonzero(coords == c)[0]) for c in self.actuated_coords.tolist()]
+        return torch.tensor(order, device=self.device)
+
+    # ------------------------------------------------------------------ stepping
+    def add_substep_callback(self, callback: SubstepCallback) -> None:
+        """Run ``callback(sim)`` before every substep (inside the graph); invalidates the captured graph."""
+        self._substep_callbacks.append(callback)
+        self._graph = None
+
+    def _sync_targets(self) -> None:
+        """Mirror the gripper target onto the mimic finger (the equality constraint couples the positions)."""
+        self._target_q[:, self.mimic_coord] = -self.data.joint_target[:, self._gripper_index]
+
+    def _simulate(self) -> None:
+        for _ in range(self.decimation):
+            self.state.clear_forces()
+            for callback in self._substep_callbacks:
+                callback(self)
+            wp.launch(
+                apply_object_wrench,
+                dim=self.num_envs,
+                inputs=[self._object_wrench, self.object_body, self.bodies_per_env, self.state.body_f],
+                device=self.device,
+            )
+            self.solver.step(self.state, self._next_state, self.control, None, self.physics_dt)
+            self.state, self._next_state = self._next_state, self.state
+        if self.decimation % 2 == 1:
+            self._next_state.assign(self.state)
+            self.state, self._next_state = self._next_state, self.state
+        launch_contact_forces(self.solver, self._slot_of_geom, self._contact_force)
+
+    def step(self) -> None:
+        """Advance one control step (``decimation`` physics substeps)."""
+        self._sync_targets()
+        if not self.cfg.physics.use_graph:
+            self._simulate()
+        else:
+            if self._graph is None:
+                self._capture()
+            wp.capture_launch(self._graph)
+        self.data.joint_torque.copy_(self._actuator_force[:, self._actuator_order])
+
+    def _capture(self) -> None:
+        # One eager pass loads every kernel module (capture records launches only); the state is restored after it.
+        arrays = (self.state.joint_q, self.state.joint_qd, self.state.body_q, self.state.body_qd, self._object_wrench)
+        snapshot = [wp.clone(a) for a in arrays]
+        self._simulate()
+        for saved, live in zip(snapshot, arrays, strict=True):
+            wp.copy(live, saved)
+        with wp.ScopedCapture(device=self.device) as capture:
+            self._simulate()
+        self._graph = capture.graph
+
+    # ------------------------------------------------------------------ resets and checks
+    def reset_envs(
+        self,
+        env_ids: torch.Tensor,
+        joint_pos: torch.Tensor | None = None,
+        joint_vel: torch.Tensor | None = None,
+        root_pose: torch.Tensor | None = None,
+        root_vel: torch.Tensor | None = None,
+    ) -> None:
+        """Reset the given envs to the initial state (or the given one) and re-grasp the object.
+
+        ``root_pose`` is relative to each env's origin. The object is placed at the end effector of the new
+        configuration with the gripper target closed ``initial_gripper_squeeze`` past the object's surface.
+        """
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        if env_ids.numel() == 0:
+            return
+        count = env_ids.numel()
+        _check_shape("joint_pos", joint_pos, (count, robot.NUM_ACTUATED))
+        _check_shape("joint_vel", joint_vel, (count, robot.NUM_ACTUATED))
+        _check_shape("root_pose", root_pose, (count, 7))
+        _check_shape("root_vel", root_vel, (count, 6))
+        q = self._initial_joint_q[env_ids].clone()
+        if joint_pos is not None:
+            q[:, self.actuated_coords] = joint_pos
+            q[:, self.mimic_coord] = -joint_pos[:, self._gripper_index]
+        if root_pose is not None:
+            q[:, :7] = root_pose
+            q[:, :3] += self.env_origins[env_ids]
+        qd = torch.zeros(count, self.dofs_per_env, device=self.device)
+        if joint_vel is not None:
+            qd[:, self.actuated_dofs] = joint_vel
+        if root_vel is not None:
+            qd[:, :6] = root_vel
+        self._joint_q[env_ids] = q
+        self._joint_qd[env_ids] = qd
+        mask = torch.zeros(self.num_envs * 2, dtype=torch.bool, device=self.device)
+        mask.view(self.num_envs, 2)[env_ids] = True
+        mask_wp = wp.from_torch(mask)
+        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
+        self._joint_q[env_ids, self.object_coord : self.object_coord + 7] = self.data.body_pose[env_ids, self.ee_body]
+        self._joint_qd[env_ids, self.object_dof :] = 0.0
+        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
+        target = q[:, self.actuated_coords]
+        target[:, self._gripper_index] = self.default_joint_pos[self._gripper_index]
+        self.data.joint_target[env_ids] = target
+        self.data.object_wrench[env_ids] = 0.0
+        self.data.contact_force[env_ids] = 0.0
+
+    def nonfinite_envs(self) -> torch.Tensor:
+        """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``."""
+        finite = torch.isfinite(self._joint_q).all(dim=1) & torch.isfinite(self._joint_qd).all(dim=1)
+        fast = self._joint_qd.abs().amax(dim=1) > self.cfg.physics.max_joint_speed
+        return ~finite | fast
+
+
+@wp.kernel
+def apply_object_wrench(
+    wrench: wp.array[wp.spatial_vector], object_body: int, bodies_per_env: int, body_f: wp.array[wp.spatial_vector]
+):
+    env = wp.tid()
+    body_f[env * bodies_per_env + object_body] = body_f[env * bodies_per_env + object_body] + wrench[env]
+
+
+def _check_shape(name: str, value: torch.Tensor | None, shape: tuple[int, ...]) -> None:
+    if value is not None and tuple(value.shape) != shape:
+        raise ValueError(f"{name} has shape {tuple(value.shape)}; expected {shape}")
