@@ -1,0 +1,274 @@
+"""The tactile sensor: two 12 x 32 taxel arrays, their raw force maps, normalisation and domain randomisation."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import warp as wp
+
+from tac_loco.robots.go2_wx250s import TAXEL_GRID
+from tac_loco.tactile.kernels import BOX, CAPSULE, CYLINDER, MESH, SPHERE, taxel_forces
+from tac_loco.tactile.layout import NUM_TAXELS, TaxelLayout, flat_layout
+
+NUM_FINGERS = 2
+"""Finger 0 is the left pad, finger 1 the right."""
+OBS_DIM = NUM_FINGERS * NUM_TAXELS
+SHAPES: dict[str, int] = {"sphere": SPHERE, "box": BOX, "capsule": CAPSULE, "cylinder": CYLINDER, "mesh": MESH}
+"""Object shape names and their ids (Newton's ``GeoType`` values)."""
+
+
+@dataclass
+class TactileSensorCfg:
+    """Sensor model and randomisation. Forces are in TacSL's units: kn times penetration in metres."""
+
+    update_period: float = 0.01
+    """Seconds between updates; 100 Hz is the real sensor's rate."""
+    kn: float = 1.0
+    """Taxel stiffness at ``reference_stiffness`` (TacSL's value)."""
+    kd: float = 3.0e-3
+    """Taxel damping per unit penetration rate (m/s) (TacSL's value)."""
+    f_ref: float = 1.0e-4
+    """Scale of frames whose peak is below ``tau``; equal to tau, so the two branches meet at F_max = tau."""
+    tau: float = 1.0e-4
+    """Peak raw force below which a frame counts as (near) contact-free: 0.1 mm of penetration at kn = 1."""
+    offset: float = 0.0
+    """Penetration allowance (m) until ``randomize`` draws one per env."""
+    reference_stiffness: float = 52.5
+    """Pad contact stiffness at which the taxel stiffness is ``kn``: the mean of the default stiffness range."""
+    stiffness_range: tuple[float, float] = (5.0, 100.0)
+    """Pad compliant-contact stiffness drawn per env by ``randomize`` (paper: [5, 100])."""
+    offset_range: tuple[float, float] = (1.0e-3, 3.0e-3)
+    """Penetration allowance (m) drawn per env by ``randomize`` (paper: [1, 3] mm)."""
+    noise_std: float = 0.0
+    """Gaussian noise added to normalised readings (normalised units)."""
+    dropout_prob: float = 0.0
+    """Probability that a taxel reads zero in a normalised frame."""
+    mesh_max_dist: float = 0.01
+    """Mesh SDF query radius (m): taxels deeper than this inside a mesh object read zero. It bounds the query's cost;
+    1 cm exceeds any reachable depth (6 mm pad plus a 3 mm offset)."""
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness_range", "offset_range"):
+            lo, hi = getattr(self, name)
+            if not 0.0 <= lo <= hi:
+                raise ValueError(f"{name} must be (low, high) with 0 <= low <= high, got {(lo, hi)}")
+        if not 0.0 <= self.dropout_prob <= 1.0:
+            raise ValueError(f"dropout_prob must lie in [0, 1], got {self.dropout_prob}")
+        for name in ("update_period", "f_ref", "tau", "reference_stiffness", "mesh_max_dist"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+
+
+def _check(name: str, t: torch.Tensor, shape: tuple[int, ...], dtype: torch.dtype, device: torch.device) -> None:
+    if not isinstance(t, torch.Tensor) or t.shape != shape or t.dtype != dtype or t.device != device:
+        got = f"{t.dtype} {tuple(t.shape)} on {t.device}" if isinstance(t, torch.Tensor) else type(t).__name__
+        raise ValueError(f"{name} must be a {dtype} tensor of shape {shape} on {device}, got {got}")
+
+
+class TactileSensor:
+    """Owns the per-env buffers of two taxel arrays and computes their maps with one Warp launch per update.
+
+    ``update`` allocates nothing on the device and launches one kernel, so it can be captured in a CUDA graph when
+    the same input tensors are passed on every call. ``stiffness`` and ``offset`` are per-env tensors, written in
+    place by ``randomize``; the simulation reads ``stiffness`` to set the pad's contact stiffness.
+    """
+
+    def __init__(
+        self, cfg: TactileSensorCfg, num_envs: int, device: str | torch.device, layout: TaxelLayout | None = None
+    ) -> None:
+        self.cfg = cfg
+        self.num_envs = num_envs
+        self._wp_device = wp.get_device(str(device))
+        self.device = torch.device(wp.device_to_torch(self._wp_device))  # "cuda" resolved to "cuda:<index>"
+        layout = layout or flat_layout()
+        self._taxel_points = wp.array(layout.points, dtype=wp.vec3, device=self._wp_device)
+        self._taxel_normals = wp.array(layout.normals, dtype=wp.vec3, device=self._wp_device)
+        self.forces = torch.zeros(num_envs, NUM_FINGERS, *TAXEL_GRID, device=self.device)
+        """Raw normal forces (N, 2, 12, 32), written by ``update``."""
+        self.stiffness = torch.full((num_envs,), cfg.reference_stiffness, device=self.device)
+        """Pad contact stiffness per env; the taxel stiffness is kn * stiffness / reference_stiffness."""
+        self.offset = torch.full((num_envs,), cfg.offset, device=self.device)
+        """Penetration allowance per env (m): a taxel reads contact once the object is this close."""
+        self._no_mesh = torch.zeros(num_envs, dtype=torch.int64, device=self.device)
+        self._forces_wp = wp.from_torch(self.forces.view(num_envs, NUM_FINGERS, NUM_TAXELS))
+
+    def decimation(self, physics_dt: float) -> int:
+        """Physics steps per sensor update; the update period must be a whole number of them."""
+        ratio = self.cfg.update_period / physics_dt
+        steps = round(ratio)
+        if steps < 1 or abs(steps - ratio) > 1e-6 * ratio:
+            raise ValueError(
+                f"update_period {self.cfg.update_period} s must be a whole multiple of physics_dt {physics_dt} s"
+            )
+        return steps
+
+    def update(
+        self,
+        sensor_poses: torch.Tensor,
+        sensor_vels: torch.Tensor,
+        object_pose: torch.Tensor,
+        object_vel: torch.Tensor,
+        shape_ids: torch.Tensor,
+        shape_params: torch.Tensor,
+        mesh_ids: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """Recompute the raw maps from world-frame states; returns ``self.forces``.
+
+        Args:
+            sensor_poses: (N, 2, 7) float32 sensor-site poses (x, y, z, qx, qy, qz, qw).
+            sensor_vels: (N, 2, 6) float32 (linear velocity of the site origin, angular velocity).
+            object_pose: (N, 7) float32 object-frame pose.
+            object_vel: (N, 6) float32 (linear velocity of the object-frame origin, angular velocity).
+            shape_ids: (N,) int32 ids from ``SHAPES`` (Newton ``GeoType`` values), so a batch can mix shapes.
+            shape_params: (N, 4) float32: sphere (r), box (hx, hy, hz), capsule and cylinder (r, half height),
+                mesh (sx, sy, sz) scale; unused entries are ignored.
+            mesh_ids: (N,) int64 ``wp.Mesh.id`` per env, needed where the shape is a mesh (envs with id 0 read zero).
+        """
+        n, dev = self.num_envs, self.device
+        _check("sensor_poses", sensor_poses, (n, NUM_FINGERS, 7), torch.float32, dev)
+        _check("sensor_vels", sensor_vels, (n, NUM_FINGERS, 6), torch.float32, dev)
+        _check("object_pose", object_pose, (n, 7), torch.float32, dev)
+        _check("object_vel", object_vel, (n, 6), torch.float32, dev)
+        _check("shape_ids", shape_ids, (n,), torch.int32, dev)
+        _check("shape_params", shape_params, (n, 4), torch.float32, dev)
+        if mesh_ids is None:
+            mesh_ids = self._no_mesh
+        _check("mesh_ids", mesh_ids, (n,), torch.int64, dev)
+        inputs = [
+            wp.from_torch(sensor_poses, dtype=wp.transform, return_ctype=True),
+            wp.from_torch(sensor_vels, dtype=wp.spatial_vector, return_ctype=True),
+            wp.from_torch(object_pose, dtype=wp.transform, return_ctype=True),
+            wp.from_torch(object_vel, dtype=wp.spatial_vector, return_ctype=True),
+            wp.from_torch(shape_ids, return_ctype=True),
+            wp.from_torch(shape_params, dtype=wp.vec4, return_ctype=True),
+            wp.from_torch(mesh_ids, dtype=wp.uint64, return_ctype=True),
+            wp.from_torch(self.stiffness, return_ctype=True),
+            wp.from_torch(self.offset, return_ctype=True),
+            self._taxel_points,
+            self._taxel_normals,
+            self.cfg.kn / self.cfg.reference_stiffness,
+            self.cfg.kd,
+            self.cfg.mesh_max_dist,
+        ]
+        wp.launch(
+            taxel_forces,
+            dim=(n, NUM_FINGERS, NUM_TAXELS),
+            inputs=inputs,
+            outputs=[self._forces_wp],
+            device=self._wp_device,
+        )
+        return self.forces
+
+    def normalized(self, generator: torch.Generator | None = None) -> torch.Tensor:
+        """The policy observation (N, 768): each frame over F_ref below tau, else over its peak; clipped to [0, 1].
+
+        Finger 0's 384 taxels come first, each frame row-major. Noise and dropout, when enabled, are drawn anew.
+        """
+        frames = self.forces.view(self.num_envs, NUM_FINGERS, NUM_TAXELS)
+        peak = frames.amax(dim=-1, keepdim=True)
+        obs = frames / torch.where(peak < self.cfg.tau, self.cfg.f_ref, peak)
+        if self.cfg.noise_std > 0.0:
+            obs += self.cfg.noise_std * torch.randn(obs.shape, device=self.device, generator=generator)
+        if self.cfg.dropout_prob > 0.0:
+            obs *= torch.rand(obs.shape, device=self.device, generator=generator) >= self.cfg.dropout_prob
+        return obs.clamp_(0.0, 1.0).view(self.num_envs, OBS_DIM)
+
+    def reset(self, env_ids: torch.Tensor | None = None) -> None:
+        """Clear the maps of ``env_ids`` (all envs if None), so a new episode starts without stale contact."""
+        self.forces[slice(None) if env_ids is None else env_ids] = 0.0
+
+    def randomize(self, env_ids: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
+        """Draw pad stiffness and penetration allowance uniformly from the cfg ranges for ``env_ids`` (all if None)."""
+        ids = torch.arange(self.num_envs, device=self.device) if env_ids is None else env_ids
+        for buffer, (lo, hi) in ((self.stiffness, self.cfg.stiffness_range), (self.offset, self.cfg.offset_range)):
+            u = torch.rand(ids.shape, device=self.device, generator=generator)
+            buffer[ids] = lo + (hi - lo) * u
+
+
+def shape_id(name: str) -> int:
+    """The id of a shape name in ``SHAPES``."""
+    if name not in SHAPES:
+        raise ValueError(f"shape must be one of {sorted(SHAPES)}, got {name!r}")
+    return SHAPES[name]
+
+
+def compute_taxel_forces(
+    sensor_poses: np.ndarray | torch.Tensor,
+    object_pose: np.ndarray | torch.Tensor,
+    shape: str | Sequence[str],
+    shape_params: np.ndarray | torch.Tensor | Sequence[float],
+    *,
+    sensor_vels: np.ndarray | torch.Tensor | None = None,
+    object_vel: np.ndarray | torch.Tensor | None = None,
+    mesh: wp.Mesh | None = None,
+    kn: float = 1.0,
+    kd: float = 3.0e-3,
+    offset: float = 0.0,
+    layout: TaxelLayout | None = None,
+    device: str = "cpu",
+) -> np.ndarray | torch.Tensor:
+    """Raw taxel maps for given pad and object states, without an env: a probe of the sensor model.
+
+    Poses are (x, y, z, qx, qy, qz, qw) in one common frame; velocities (linear, angular) in that frame.
+
+    Args:
+        sensor_poses: (2, 7) or batched (N, 2, 7): the left and right sensor-site poses.
+        object_pose: (7,) or (N, 7).
+        shape: a name from ``SHAPES``, or one per env.
+        shape_params: see ``TactileSensor.update``; (4,) or (N, 4), shorter rows are zero-padded.
+        sensor_vels, object_vel: (2, 6) / (6,) or batched; zero if None.
+        mesh: the object mesh (on ``device``) for shape "mesh", vertices in the object frame, unscaled.
+        kn, kd: taxel stiffness and damping; offset: penetration allowance (m).
+        layout: taxel layout, default the flat pad.
+
+    Returns:
+        (2, 12, 32) or (N, 2, 12, 32) raw forces: numpy if ``sensor_poses`` was numpy, else torch.
+    """
+    as_numpy = not isinstance(sensor_poses, torch.Tensor)
+    poses, obj = _float_tensor(sensor_poses, device), _float_tensor(object_pose, device)
+    batched = poses.dim() == 3 or obj.dim() == 2
+    n = poses.shape[0] if poses.dim() == 3 else obj.shape[0] if obj.dim() == 2 else 1
+    params = _float_tensor(shape_params, device)
+    if not 1 <= params.shape[-1] <= 4:
+        raise ValueError(f"shape_params rows must have 1 to 4 entries, got shape {tuple(params.shape)}")
+    params = torch.nn.functional.pad(params, (0, 4 - params.shape[-1]))
+    names = [shape] * n if isinstance(shape, str) else list(shape)
+    if len(names) != n:
+        raise ValueError(f"shape must be one name or {n} names, got {len(names)}")
+    ids = torch.tensor([shape_id(s) for s in names], dtype=torch.int32, device=device)
+    if mesh is None and "mesh" in names:
+        raise ValueError("shape 'mesh' needs the mesh argument (a wp.Mesh)")
+    if mesh is not None and mesh.device != wp.get_device(device):
+        raise ValueError(f"mesh must live on device {device!r}, got {mesh.device}")
+    sensor_vels = torch.zeros(NUM_FINGERS, 6) if sensor_vels is None else sensor_vels
+    object_vel = torch.zeros(6) if object_vel is None else object_vel
+
+    sensor = TactileSensor(TactileSensorCfg(kn=kn, kd=kd, offset=offset), n, device, layout)
+    forces = sensor.update(
+        _broadcast(poses, "sensor_poses", (NUM_FINGERS, 7), n),
+        _broadcast(_float_tensor(sensor_vels, device), "sensor_vels", (NUM_FINGERS, 6), n),
+        _broadcast(obj, "object_pose", (7,), n),
+        _broadcast(_float_tensor(object_vel, device), "object_vel", (6,), n),
+        ids,
+        _broadcast(params, "shape_params", (4,), n),
+        torch.full((n,), 0 if mesh is None else mesh.id, dtype=torch.int64, device=device),
+    )
+    forces = forces if batched else forces[0]
+    return forces.cpu().numpy() if as_numpy else forces
+
+
+def _float_tensor(x: np.ndarray | torch.Tensor | Sequence[float], device: str) -> torch.Tensor:
+    t = x if isinstance(x, torch.Tensor) else torch.from_numpy(np.asarray(x, dtype=np.float32))
+    return t.to(device=device, dtype=torch.float32)
+
+
+def _broadcast(t: torch.Tensor, name: str, row: tuple[int, ...], n: int) -> torch.Tensor:
+    """``t`` as a contiguous (n, *row) tensor: one row shared by all envs, or one per env."""
+    if t.shape == row:
+        t = t.expand(n, *row)
+    if t.shape != (n, *row):
+        raise ValueError(f"{name} must have shape {row} or {(n, *row)}, got {tuple(t.shape)}")
+    return t.contiguous()
