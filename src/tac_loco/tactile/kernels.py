@@ -18,6 +18,8 @@ BOX = wp.constant(int(GeoType.BOX))
 MESH = wp.constant(int(GeoType.MESH))
 
 _EPS = wp.constant(1.0e-9)
+_FAR = wp.constant(1.0e6)
+"""Distance reported where the object is out of reach (or unknown): never within any offset."""
 
 
 @wp.func
@@ -89,7 +91,7 @@ def _sdf_mesh(mesh: wp.uint64, p: wp.vec3, scale: wp.vec3, max_dist: float):
     s_min = wp.min(scale[0], wp.min(scale[1], scale[2]))
     query = wp.mesh_query_point_sign_normal(mesh, wp.cw_div(p, scale), max_dist / s_min)
     if not query.result:
-        return wp.vec4(max_dist, 0.0, 0.0, 1.0)
+        return wp.vec4(_FAR, 0.0, 0.0, 1.0)
     sign = _signed(query.sign)
     v = p - wp.cw_mul(wp.mesh_eval_position(mesh, query.face, query.u, query.v), scale)
     dist = wp.length(v)
@@ -112,7 +114,7 @@ def object_sdf(shape: int, param: wp.vec4, mesh: wp.uint64, p: wp.vec3, max_dist
         return _sdf_cylinder(p, param[0], param[1])
     if shape == MESH and mesh != wp.uint64(0):
         return _sdf_mesh(mesh, p, wp.vec3(param[0], param[1], param[2]), max_dist)
-    return wp.vec4(max_dist, 0.0, 0.0, 1.0)
+    return wp.vec4(_FAR, 0.0, 0.0, 1.0)
 
 
 @wp.func
