@@ -33,8 +33,7 @@
         <geom type="capsule" size="0.012" fromto="0.008 0 -0.01 0.02 0 -0.185"/>
       </default>
       <default class="foot">
-        <geom type="sphere" size="0.022" pos="-0.002 0 -0.213" priority="1" condim="3" friction="0.8 0.02 0.01"
-          solimp="0.015 1 0.022"/>
+        <geom type="sphere" size="0.022" pos="-0.002 0 -0.213" priority="1" condim="3" friction="0.8 0.02 0.01"/>
       </default>
       <default class="arm_link">
         <geom type="capsule" contype="2" conaffinity="1"/>

@@ -14,6 +14,14 @@ import warp as wp
 import newton
 
 OBJECT_SHAPES = ("cylinder", "sphere", "box", "capsule", "mesh")
+DEFAULT_SIZES: dict[str, tuple[float, ...]] = {
+    "cylinder": (0.015, 0.03),
+    "sphere": (0.02,),
+    "box": (0.02, 0.015, 0.02),
+    "capsule": (0.015, 0.02),
+    "mesh": (1.0,),
+}
+"""Sizes used when only a shape is named: all about 30-40 mm across the pads, like the paper's objects."""
 
 
 @dataclass
@@ -25,7 +33,7 @@ class ObjectCfg:
     """
 
     shape: str = "cylinder"
-    size: tuple[float, ...] = (0.015, 0.03)
+    size: tuple[float, ...] = DEFAULT_SIZES["cylinder"]
     mass: float = 0.05
     friction: float = 0.8
 

@@ -23,6 +23,8 @@ class PhysicsCfg:
     ls_iterations: int = 10
     cone: str = "elliptic"
     impratio: float = 10.0
+    enable_multiccd: bool = True
+    """Up to four contact points per pad-object pair: a contact patch instead of a pivot point."""
     nconmax: int = 24
     njmax: int = 128
     contact_gap: float = 0.005

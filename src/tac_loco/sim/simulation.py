@@ -81,6 +81,7 @@ class Simulation:
             ls_iterations=cfg.physics.ls_iterations,
             cone=cfg.physics.cone,
             impratio=cfg.physics.impratio,
+            enable_multiccd=cfg.physics.enable_multiccd,
             nconmax=cfg.physics.nconmax,
             njmax=cfg.physics.njmax,
         )
@@ -270,6 +271,10 @@ class Simulation:
             qd[:, self.actuated_dofs] = joint_vel
         if root_vel is not None:
             qd[:, :6] = root_vel
+        world_mask = torch.zeros(self.num_envs + 1, dtype=torch.bool, device=self.device)
+        world_mask[env_ids] = True
+        # Clears MuJoCo's warm start and applied-force buffers, which would carry a NaN past the reset.
+        self.solver.reset(self.state, world_mask=wp.from_torch(world_mask), flags=0)
         self._joint_q[env_ids] = q
         self._joint_qd[env_ids] = qd
         mask = torch.zeros(self.num_envs * 2, dtype=torch.bool, device=self.device)

@@ -1,0 +1,64 @@
+"""The robot description: joint order, MJCF validity in MuJoCo and Newton, and clear errors for bad inputs."""
+
+import mujoco
+import pytest
+
+from tac_loco.robots import go2_wx250s
+from tac_loco.sim import ObjectCfg, SceneCfg
+from tac_loco.sim.scene import build_model, build_robot_builder
+
+
+def test_actuated_joint_order_is_legs_arm_gripper():
+    assert go2_wx250s.NUM_ACTUATED == 19
+    assert go2_wx250s.ACTUATED_JOINTS[:3] == ("FL_hip_joint", "FL_thigh_joint", "FL_calf_joint")
+    assert go2_wx250s.ACTUATED_JOINTS[12:18] == go2_wx250s.ARM_JOINTS
+    assert go2_wx250s.ACTUATED_JOINTS[18] == go2_wx250s.GRIPPER_JOINT
+    cfg = go2_wx250s.RobotCfg()
+    for attribute in ("stiffness", "damping", "effort_limit", "velocity_limit", "armature"):
+        assert len(cfg.per_joint(attribute)) == 19, attribute
+    assert len(cfg.default_pose()) == 19
+
+
+def test_mjcf_loads_in_plain_mujoco_with_mimic_finger():
+    model = mujoco.MjModel.from_xml_path(str(go2_wx250s.MJCF_PATH))
+    joints = {model.joint(i).name for i in range(model.njnt)}
+    assert set(go2_wx250s.ACTUATED_JOINTS) | {go2_wx250s.MIMIC_JOINT} <= joints
+    assert model.nq == 7 + 20 and model.neq == 1
+    assert 17.0 < model.body_mass.sum() < 17.8  # Go2 15.2 kg + WidowX 250s and fin fingers
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    for site in go2_wx250s.TACTILE_SITES:
+        assert data.site(site).xpos is not None
+
+
+def test_mjcf_loads_in_newton_with_19_position_actuated_dofs():
+    builder = build_robot_builder(SceneCfg())
+    actuated = [m for m in builder.joint_target_mode if m == 1]
+    assert len(actuated) == 19
+    assert builder.body_count == 24  # 23 robot bodies + the object
+
+
+def test_unknown_object_shape_names_allowed_values():
+    with pytest.raises(ValueError, match=r"object.shape='banana'.*allowed: \['cylinder', 'sphere', 'box'"):
+        build_model(SceneCfg(object=ObjectCfg(shape="banana")))
+
+
+def test_wrong_object_size_is_rejected():
+    with pytest.raises(ValueError, match="expected 1 positive value"):
+        ObjectCfg(shape="sphere", size=(0.01, 0.02)).validate()
+
+
+def test_unknown_device_names_available_devices():
+    with pytest.raises(ValueError, match=r"device='cuda:7' is not available; allowed: \['cpu'"):
+        build_model(SceneCfg(device="cuda:7"))
+
+
+def test_missing_asset_is_reported_with_path(tmp_path):
+    with pytest.raises(FileNotFoundError, match="robot MJCF not found"):
+        build_model(SceneCfg(mjcf_path=tmp_path / "nope.xml"))
+
+
+def test_default_pose_must_name_every_joint():
+    cfg = go2_wx250s.RobotCfg(default_joint_pos={"waist": 0.0})
+    with pytest.raises(ValueError, match="missing"):
+        cfg.default_pose()

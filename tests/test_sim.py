@@ -1,0 +1,92 @@
+"""The simulation wrapper: zero-copy views, graph replay, subset resets and per-env blow-up detection."""
+
+import pytest
+import torch
+import warp as wp
+
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NUM_ACTUATED
+from tac_loco.sim import CONTACT_SLOTS, PhysicsCfg, SceneCfg, Simulation
+
+GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
+
+
+@pytest.fixture(scope="module")
+def sim() -> Simulation:
+    return Simulation(SceneCfg(num_envs=3))
+
+
+def test_views_have_documented_shapes(sim):
+    d = sim.data
+    assert d.joint_pos.shape == d.joint_vel.shape == d.joint_torque.shape == d.joint_target.shape == (3, NUM_ACTUATED)
+    assert d.root_pose.shape == (3, 7) and d.root_vel.shape == (3, 6)
+    assert d.body_pose.shape == (3, len(sim.body_names), 7) and sim.body_names[-1] == "object"
+    assert d.contact_force.shape == (3, len(CONTACT_SLOTS), 3)
+    assert d.pad_contact_force.shape == (3, 2, 3) and d.foot_contact_force.shape == (3, 4, 3)
+    assert sim.joint_limits.shape == (NUM_ACTUATED, 2)
+
+
+def test_joint_target_view_aliases_the_control_array(sim):
+    sim.data.joint_target[1, 0] = 0.123
+    flat = sim.control.joint_target_q.numpy().reshape(3, -1)
+    assert flat[1, int(sim.actuated_coords[0])] == pytest.approx(0.123)
+    sim.reset_envs(torch.tensor([1]))
+    assert sim.data.joint_target[1, 0].item() == pytest.approx(sim.default_joint_pos[0].item())
+
+
+def test_graph_replay_matches_eager_launches():
+    cfgs = [SceneCfg(num_envs=2, physics=PhysicsCfg(use_graph=flag)) for flag in (True, False)]
+    sims = [Simulation(cfg) for cfg in cfgs]
+    for s in sims:
+        s.data.joint_target[:, 0] = 0.2
+        for _ in range(10):
+            s.step()
+    assert torch.allclose(sims[0].data.body_pose, sims[1].data.body_pose, atol=1e-5)
+
+
+def test_reset_subset_restores_only_those_envs(sim):
+    for _ in range(5):
+        sim.step()
+    sim.data.joint_target[:, 12] = 0.5  # swing the waist in every env
+    for _ in range(10):
+        sim.step()
+    moved = sim.data.joint_pos[:, 12].clone()
+    sim.reset_envs(torch.tensor([0, 2]))
+    assert torch.allclose(sim.data.joint_pos[[0, 2], 12], torch.zeros(2), atol=1e-6)
+    assert sim.data.joint_pos[1, 12] == pytest.approx(moved[1].item())
+    origins = sim.env_origins[[0, 2], :2]
+    assert torch.allclose(sim.data.root_pose[[0, 2], :2], origins, atol=1e-4)
+    # The object is re-grasped at the end effector of the reset pose.
+    gap = sim.data.object_pose[[0, 2], :3] - sim.data.body_pose[[0, 2], sim.ee_body, :3]
+    assert gap.norm(dim=1).max() < 1e-4
+
+
+def test_reset_with_explicit_state_and_bad_shape(sim):
+    pose = sim.default_joint_pos.repeat(1, 1)
+    pose[0, 13] = 0.3
+    sim.reset_envs(torch.tensor([1]), joint_pos=pose)
+    assert sim.data.joint_pos[1, 13].item() == pytest.approx(0.3)
+    with pytest.raises(ValueError, match=r"joint_pos has shape \(1, 18\); expected \(1, 19\)"):
+        sim.reset_envs(torch.tensor([1]), joint_pos=pose[:, :18])
+
+
+def test_nan_in_one_env_is_reported_by_index_and_cleared_by_reset(sim):
+    sim.reset_envs(torch.arange(3))
+    sim._joint_qd[2, 0] = float("nan")
+    sim.step()
+    bad = sim.nonfinite_envs()
+    assert bad.tolist() == [False, False, True]
+    assert torch.isfinite(sim.data.body_pose[:2]).all()
+    sim.reset_envs(torch.nonzero(bad).flatten())
+    sim.step()
+    assert not sim.nonfinite_envs().any()
+
+
+def test_feet_carry_the_robot_weight(sim):
+    sim.reset_envs(torch.arange(3))
+    for _ in range(50):
+        sim.step()
+    weight = float(sim.model.body_mass.numpy()[: len(sim.body_names)].sum()) * 9.81
+    vertical = sim.data.foot_contact_force[..., 2].sum(dim=1)
+    assert torch.allclose(vertical, torch.full((3,), weight), rtol=0.1)
+    assert (sim.data.contact_force[:, CONTACT_SLOTS.index("trunk")].abs() < 1e-6).all()
+    wp.synchronize()
