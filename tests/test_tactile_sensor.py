@@ -112,3 +112,25 @@ def test_decimation_and_cfg_validation():
         TactileSensorCfg(stiffness_range=(100.0, 5.0))
     with pytest.raises(ValueError, match="dropout_prob"):
         TactileSensorCfg(dropout_prob=1.5)
+
+
+def test_captured_update_replays_with_new_input_values():
+    """A graph of one update (CPU capture here, CUDA in training) reads the inputs' current values on each replay."""
+    import warp as wp
+
+    sensor = TactileSensor(TactileSensorCfg(kd=0.0), 1, "cpu")
+    inputs = [
+        torch.tensor([0, 0, 0, 0, 0, 0, 1.0]).expand(1, 2, 7).contiguous(),
+        torch.zeros(1, 2, 6),
+        torch.tensor([[0.001, 0.001, 0.009, 0, 0, 0, 1.0]]),
+        torch.zeros(1, 6),
+        torch.full((1,), SHAPES["sphere"], dtype=torch.int32),
+        torch.tensor([[0.01, 0, 0, 0]]),
+    ]
+    sensor.update(*inputs)
+    with wp.ScopedCapture(device="cpu") as capture:
+        sensor.update(*inputs)
+    inputs[2][0, 2] = 0.0095  # lift the sphere: 0.5 mm deep
+    sensor.offset[0] = 0.25e-3
+    wp.capture_launch(capture.graph)
+    assert sensor.forces.max().item() == pytest.approx(0.75e-3, rel=1e-4)
