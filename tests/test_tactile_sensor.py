@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+import warp as wp
 
 from tac_loco.tactile import OBS_DIM, SHAPES, TactileSensor, TactileSensorCfg
 
@@ -116,8 +117,6 @@ def test_decimation_and_cfg_validation():
 
 def test_captured_update_replays_with_new_input_values():
     """A graph of one update (CPU capture here, CUDA in training) reads the inputs' current values on each replay."""
-    import warp as wp
-
     sensor = TactileSensor(TactileSensorCfg(kd=0.0), 1, "cpu")
     inputs = [
         torch.tensor([0, 0, 0, 0, 0, 0, 1.0]).expand(1, 2, 7).contiguous(),
