@@ -1,0 +1,75 @@
+"""Throughput of the full env step against physics alone: one JSON line on stdout.
+
+    python benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 500
+
+``env_steps_per_s`` times ``env.step`` (actions, ``sim.step()``, terminations, rewards, resets, commands, events,
+observations); ``physics_env_steps_per_s`` times ``sim.step()`` alone on the same simulation. Both count control
+steps times envs. ``manager_overhead`` is the extra time per step the managers add, as a fraction of physics.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+
+import gymnasium
+import torch
+
+import tac_loco.tasks  # noqa: F401  (registers the task ids)
+from tac_loco.inspect import stdout_to_stderr
+from tac_loco.tasks import STAND_TASK_ID
+
+
+def _timed(function: Callable[[], object], steps: int, device: str) -> float:
+    """Seconds for ``steps`` calls, the device's queue drained before and after."""
+    _synchronize(device)
+    start = time.perf_counter()
+    for _ in range(steps):
+        function()
+    _synchronize(device)
+    return time.perf_counter() - start
+
+
+def _synchronize(device: str) -> None:
+    if device.startswith("cuda"):
+        torch.cuda.synchronize(device)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--num-envs", type=int, default=4)
+    parser.add_argument("--device", default="cuda:0" if torch.cuda.is_available() else "cpu")
+    parser.add_argument("--steps", type=int, default=200, help="timed control steps of each loop")
+    parser.add_argument("--warmup", type=int, default=20, help="untimed steps first (graph capture, allocator)")
+    parser.add_argument("--task", default=STAND_TASK_ID)
+    args = parser.parse_args(argv)
+
+    with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
+        start = time.perf_counter()
+        env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device)
+        build_s = time.perf_counter() - start
+        torch.manual_seed(0)
+        actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=env.device)
+        _timed(lambda: env.step(actions), args.warmup, args.device)
+        env_s = _timed(lambda: env.step(actions), args.steps, args.device)
+        physics_s = _timed(env.sim.step, args.steps, args.device)
+    result = {
+        "task": args.task,
+        "num_envs": args.num_envs,
+        "device": args.device,
+        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "steps": args.steps,
+        "build_s": round(build_s, 2),
+        "env_steps_per_s": round(args.steps * args.num_envs / env_s),
+        "physics_env_steps_per_s": round(args.steps * args.num_envs / physics_s),
+        "manager_overhead": round(env_s / physics_s - 1.0, 4),
+        "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
+    }
+    print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,35 @@
+"""The env config: a scene for the simulation plus one config per manager."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from tac_loco.managers import (
+    ActionTermCfg,
+    CommandTermCfg,
+    CurriculumTermCfg,
+    EventTermCfg,
+    ObservationGroupCfg,
+    RewardGroupCfg,
+    TerminationTermCfg,
+)
+
+
+@dataclass(kw_only=True)
+class ManagerBasedRlEnvCfg:
+    """A task, declared as data. Dict order is meaningful: actions are laid out, observation groups listed and
+    reward groups stacked in ``extras["reward_groups"]`` in the order given here."""
+
+    scene: Any
+    """The scene config handed to ``tac_loco.sim.Simulation``; a dataclass with ``num_envs`` and ``device``."""
+    episode_length_s: float
+    actions: dict[str, ActionTermCfg]
+    observations: dict[str, ObservationGroupCfg]
+    rewards: dict[str, RewardGroupCfg]
+    terminations: dict[str, TerminationTermCfg]
+    commands: dict[str, CommandTermCfg] = field(default_factory=dict)
+    events: dict[str, EventTermCfg] = field(default_factory=dict)
+    curriculum: dict[str, CurriculumTermCfg] = field(default_factory=dict)
+    seed: int | None = None
+    """Seeds torch's global generator, which every term samples from."""

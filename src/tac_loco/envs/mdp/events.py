@@ -1,0 +1,57 @@
+"""Event terms: ``func(env, env_ids, **params)``; randomisation goes through the simulation's per-env setters,
+which change Newton's model arrays in place (no model rebuild)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.managers import joint_index
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+def _uniform(value_range: tuple[float, float], shape: tuple[int, ...], device: str) -> torch.Tensor:
+    return torch.empty(shape, device=device).uniform_(*value_range)
+
+
+def reset_joints_around_default(
+    env: ManagerBasedRlEnv,
+    env_ids: torch.Tensor,
+    position_range: tuple[float, float],
+    velocity_range: tuple[float, float],
+    joint_names: tuple[str, ...] = ACTUATED_JOINTS,
+) -> None:
+    """Default pose plus uniform offsets on ``joint_names`` (clamped to the limits), uniform velocities there."""
+    sim, index, count = env.sim, joint_index(joint_names, env.device), len(env_ids)
+    joint_pos = sim.default_joint_pos.expand(count, -1).clone()
+    joint_vel = torch.zeros_like(joint_pos)
+    selected = joint_pos[:, index]
+    joint_pos[:, index] = selected + _uniform(position_range, tuple(selected.shape), env.device)
+    joint_vel[:, index] = _uniform(velocity_range, tuple(selected.shape), env.device)
+    lower, upper = sim.joint_limits.unbind(-1)
+    sim.reset_envs(env_ids, joint_pos=joint_pos.clamp(lower, upper), joint_vel=joint_vel)
+
+
+def randomize_friction(
+    env: ManagerBasedRlEnv, env_ids: torch.Tensor, group: str, mu_range: tuple[float, float]
+) -> None:
+    """Friction coefficient of a contact group (``ground`` or ``gripper``), one draw per env."""
+    env.sim.set_friction(env_ids, group, _uniform(mu_range, (len(env_ids),), env.device))
+
+
+def randomize_body_mass(
+    env: ManagerBasedRlEnv, env_ids: torch.Tensor, body: str, delta_range: tuple[float, float]
+) -> None:
+    """Mass offset (kg) of one body from its nominal mass, one draw per env."""
+    env.sim.set_body_mass_offset(env_ids, body, _uniform(delta_range, (len(env_ids),), env.device))
+
+
+def randomize_pd_gains(
+    env: ManagerBasedRlEnv, env_ids: torch.Tensor, joint_group: str, scale_range: tuple[float, float]
+) -> None:
+    """One multiplier of the nominal stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``)."""
+    env.sim.set_pd_gain_scale(env_ids, joint_group, _uniform(scale_range, (len(env_ids),), env.device))

@@ -1,0 +1,70 @@
+"""Observation terms: ``func(env, **params) -> (num_envs, ...)``; base quantities in the base (trunk) frame."""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.managers import joint_index
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
+from tac_loco.utils.math import quat_apply_inverse
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+def base_lin_vel(env: ManagerBasedRlEnv) -> torch.Tensor:
+    data = env.sim.data
+    return quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
+
+
+def base_ang_vel(env: ManagerBasedRlEnv) -> torch.Tensor:
+    data = env.sim.data
+    return quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
+
+
+def projected_gravity(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """The unit gravity direction in the base frame: (0, 0, -1) when upright."""
+    quat = env.sim.data.root_pose[:, 3:7]
+    return quat_apply_inverse(quat, _down(env.device).expand(quat.shape[0], 3))
+
+
+@functools.cache
+def _down(device: str) -> torch.Tensor:
+    """Built once per device: a host-to-device copy every step would stall the GPU queue."""
+    return torch.tensor([0.0, 0.0, -1.0], device=device)
+
+
+def base_height(env: ManagerBasedRlEnv) -> torch.Tensor:
+    return env.sim.data.root_pose[:, 2:3]
+
+
+def joint_pos_rel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
+    """Joint positions relative to the default pose."""
+    index = joint_index(joint_names, env.device)
+    return env.sim.data.joint_pos[:, index] - env.sim.default_joint_pos[index]
+
+
+def joint_vel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
+    return env.sim.data.joint_vel[:, joint_index(joint_names, env.device)]
+
+
+def joint_torque(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
+    return env.sim.data.joint_torque[:, joint_index(joint_names, env.device)]
+
+
+def last_action(env: ManagerBasedRlEnv, action_term: str | None = None) -> torch.Tensor:
+    """The raw action of the last step, all of it or one term's slice."""
+    manager = env.action_manager
+    return manager.action if action_term is None else manager.action[:, manager.term_slices[action_term]]
+
+
+def generated_command(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor:
+    return env.command_manager.get_command(command_name)
+
+
+def foot_contact(env: ManagerBasedRlEnv, threshold: float = 1.0) -> torch.Tensor:
+    """1 for each foot whose contact force exceeds ``threshold`` newtons, else 0; (num_envs, 4)."""
+    return (env.sim.data.foot_contact_force.norm(dim=-1) > threshold).float()

@@ -1,0 +1,125 @@
+"""Actions: the policy output split into terms (legs, arm, gripper), each turned into joint targets for the sim."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import gymnasium
+import numpy as np
+import torch
+
+from tac_loco.managers.manager_term_cfg import ManagerTermCfg
+from tac_loco.managers.term_resolution import Term, TermCfgError, joint_ids, joint_index, resolve_term
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+class ActionTerm(ABC):
+    """One slice of the action vector, driving ``cfg.joint_names``.
+
+    Built as ``Term(cfg, env)``; ``apply(actions, **params)`` runs once per control step before ``sim.step()``.
+    """
+
+    def __init__(self, cfg: ActionTermCfg, env: ManagerBasedRlEnv) -> None:
+        self.cfg = cfg
+        self.env = env
+        self.joint_index = joint_index(tuple(cfg.joint_names), env.device)
+
+    @property
+    def action_dim(self) -> int:
+        return len(self.cfg.joint_names)
+
+    @abstractmethod
+    def apply(self, actions: torch.Tensor) -> None:
+        """Turn this term's (num_envs, action_dim) slice of the raw action into simulation inputs."""
+
+
+class JointPositionAction(ActionTerm):
+    """Joint position targets ``clip(a) * scale + offset``, clamped to the joint limits.
+
+    The offset is the default pose when ``use_default_offset``, so a zero action holds the robot in it. Targets past
+    the limits would only build up constraint forces, hence the clamp.
+    """
+
+    def __init__(self, cfg: ActionTermCfg, env: ManagerBasedRlEnv) -> None:
+        super().__init__(cfg, env)
+        sim = env.sim
+        self.offset = sim.default_joint_pos[self.joint_index].clone() if cfg.use_default_offset else 0.0
+        self.lower, self.upper = sim.joint_limits[self.joint_index].unbind(-1)
+        self.targets = torch.zeros(env.num_envs, self.action_dim, device=env.device)
+
+    def apply(self, actions: torch.Tensor) -> None:
+        if self.cfg.clip is not None:
+            actions = actions.clamp(*self.cfg.clip)
+        self.targets = torch.clamp(actions * self.cfg.scale + self.offset, self.lower, self.upper)
+        self.env.sim.data.joint_target[:, self.joint_index] = self.targets
+
+
+@dataclass(kw_only=True)
+class ActionTermCfg(ManagerTermCfg):
+    """An action term: ``func`` is an ``ActionTerm`` subclass; ``params`` go to its ``apply``."""
+
+    func: type[ActionTerm] | str = JointPositionAction
+    joint_names: tuple[str, ...]
+    scale: float = 1.0
+    use_default_offset: bool = True
+    clip: tuple[float, float] | None = None
+    """Bounds of the raw policy output, applied before scaling."""
+
+
+class ActionManager:
+    """Splits the (num_envs, num_actions) action into its terms in config order and keeps the last two actions."""
+
+    @staticmethod
+    def resolve(cfg: dict[str, ActionTermCfg]) -> list:
+        if not cfg:
+            raise TermCfgError("actions: no action terms")
+        specs, owner = [], {}
+        for name, term in cfg.items():
+            label = f"action term '{name}'"
+            for joint, joint_id in zip(term.joint_names, joint_ids(label, term.joint_names), strict=True):
+                if joint_id in owner:
+                    raise TermCfgError(f"{label}: joint '{joint}' is already driven by action term '{owner[joint_id]}'")
+                owner[joint_id] = name
+            specs.append(resolve_term(label, name, term, positional=("actions",), method="apply", base=ActionTerm))
+        return specs
+
+    def __init__(self, cfg: dict[str, ActionTermCfg], env: ManagerBasedRlEnv) -> None:
+        self.cfg = cfg
+        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
+        self.term_dims = {term.name: term.instance.action_dim for term in self._terms}
+        self.action_dim = sum(self.term_dims.values())
+        bounds = np.cumsum([0, *self.term_dims.values()])
+        self.term_slices = {
+            name: slice(int(a), int(b)) for name, a, b in zip(self.term_dims, bounds[:-1], bounds[1:], strict=True)
+        }
+        self.action = torch.zeros(env.num_envs, self.action_dim, device=env.device)
+        self.prev_action = torch.zeros_like(self.action)
+        self._num_envs = env.num_envs
+
+    @property
+    def single_action_space(self) -> gymnasium.spaces.Box:
+        return gymnasium.spaces.Box(-np.inf, np.inf, shape=(self.action_dim,), dtype=np.float32)
+
+    def term(self, name: str) -> ActionTerm:
+        return next(term.instance for term in self._terms if term.name == name)
+
+    def process(self, action: torch.Tensor) -> None:
+        """Record the raw action and let every term write its simulation inputs."""
+        if action.shape != (self._num_envs, self.action_dim):
+            raise ValueError(f"action must have shape ({self._num_envs}, {self.action_dim}), got {tuple(action.shape)}")
+        self.prev_action.copy_(self.action)
+        self.action.copy_(action)
+        for term in self._terms:
+            term(self.action[:, self.term_slices[term.name]])
+
+    def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
+        """A new episode starts with no previous action (what ``last_action`` observes is then zero)."""
+        self.action[env_ids] = 0.0
+        self.prev_action[env_ids] = 0.0
+        for term in self._terms:
+            term.reset(env_ids)
+        return {}

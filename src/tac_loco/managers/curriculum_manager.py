@@ -1,0 +1,43 @@
+"""Curriculum: optional terms that adapt the task (ranges, weights) at every env reset."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import torch
+
+from tac_loco.managers.manager_term_cfg import ManagerTermCfg
+from tac_loco.managers.term_resolution import Term, resolve_term
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+@dataclass(kw_only=True)
+class CurriculumTermCfg(ManagerTermCfg):
+    """``func(env, env_ids, **params) -> state | None``; a returned state is logged as ``Curriculum/<name>``."""
+
+
+class CurriculumManager:
+    """Runs every curriculum term on the envs about to reset, before their state is reset."""
+
+    @staticmethod
+    def resolve(cfg: dict[str, CurriculumTermCfg]) -> list:
+        return [
+            resolve_term(f"curriculum term '{name}'", name, term, positional=("env", "env_ids"))
+            for name, term in cfg.items()
+        ]
+
+    def __init__(self, cfg: dict[str, CurriculumTermCfg], env: ManagerBasedRlEnv) -> None:
+        self.cfg = cfg
+        self._env = env
+        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
+
+    def compute(self, env_ids: torch.Tensor) -> dict[str, Any]:
+        log = {}
+        for term in self._terms:
+            state = term(self._env, env_ids)
+            if state is not None:
+                log[f"Curriculum/{term.name}"] = state
+        return log

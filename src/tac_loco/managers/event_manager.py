@@ -1,0 +1,92 @@
+"""Events: randomisation and resets, run once at startup, at every env reset, or on a per-env timer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.managers.manager_term_cfg import ManagerTermCfg
+from tac_loco.managers.term_resolution import Term, TermCfgError, resolve_term
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+EVENT_MODES = ("startup", "reset", "interval")
+
+
+@dataclass(kw_only=True)
+class EventTermCfg(ManagerTermCfg):
+    """``func(env, env_ids, **params)``, applied to the given envs only."""
+
+    mode: str
+    """``startup``: once for all envs after construction; ``reset``: for the envs being reset, after the
+    simulation put them back to the default state; ``interval``: whenever an env's timer runs out."""
+    interval_range_s: tuple[float, float] | None = None
+    """Seconds between two ``interval`` events, drawn per env after each event and at reset."""
+
+
+class EventManager:
+    """Runs event terms by mode; ``interval`` terms keep a due step per env, restarted at reset."""
+
+    @staticmethod
+    def resolve(cfg: dict[str, EventTermCfg]) -> list:
+        specs = []
+        for name, term in cfg.items():
+            label = f"event term '{name}'"
+            if term.mode not in EVENT_MODES:
+                raise TermCfgError(f"{label}: unknown mode '{term.mode}'; allowed: {list(EVENT_MODES)}")
+            if term.mode == "interval":
+                if term.interval_range_s is None or not 0.0 < term.interval_range_s[0] <= term.interval_range_s[1]:
+                    raise TermCfgError(
+                        f"{label}: mode 'interval' needs interval_range_s with 0 < low <= high, "
+                        f"got {term.interval_range_s}"
+                    )
+            elif term.interval_range_s is not None:
+                raise TermCfgError(f"{label}: interval_range_s is only used by mode 'interval', not '{term.mode}'")
+            specs.append(resolve_term(label, name, term, positional=("env", "env_ids")))
+        return specs
+
+    def __init__(self, cfg: dict[str, EventTermCfg], env: ManagerBasedRlEnv) -> None:
+        self.cfg = cfg
+        self._env = env
+        terms = [spec.build(env) for spec in self.resolve(cfg)]
+        self.terms_by_mode: dict[str, list[Term]] = {
+            mode: [t for t in terms if t.cfg.mode == mode] for mode in EVENT_MODES
+        }
+        self._due_step = {
+            term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
+            for term in self.terms_by_mode["interval"]
+        }
+        self._all_env_ids = torch.arange(env.num_envs, device=env.device)
+        for term in self.terms_by_mode["interval"]:
+            self._restart_timer(term, self._all_env_ids)
+
+    def apply_startup(self) -> None:
+        for term in self.terms_by_mode["startup"]:
+            term(self._env, self._all_env_ids)
+
+    def apply_interval(self) -> None:
+        for term in self.terms_by_mode["interval"]:
+            env_ids = (self._due_step[term.name] <= self._env.common_step_counter).nonzero().squeeze(-1)
+            if env_ids.numel() > 0:
+                term(self._env, env_ids)
+                self._restart_timer(term, env_ids)
+
+    def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
+        """Apply the ``reset`` events to ``env_ids`` and restart their interval timers."""
+        for term in self.terms_by_mode["reset"]:
+            term(self._env, env_ids)
+        for term in self.terms_by_mode["interval"]:
+            self._restart_timer(term, env_ids)
+        for terms in self.terms_by_mode.values():
+            for term in terms:
+                term.reset(env_ids)
+        return {}
+
+    def _restart_timer(self, term: Term, env_ids: torch.Tensor) -> None:
+        """Timers count whole control steps, so they are exact and the reset step does not count."""
+        seconds = torch.empty(len(env_ids), device=env_ids.device).uniform_(*term.cfg.interval_range_s)
+        steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
+        self._due_step[term.name][env_ids] = self._env.common_step_counter + steps

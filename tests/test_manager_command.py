@@ -1,0 +1,103 @@
+"""Commands: resampling timers, resampling at reset, per-step update, metrics in the log."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from fakes import FakeSimulation, small_env_cfg, stop_env_at, zero_actions
+
+from tac_loco.envs import ManagerBasedRlEnv, mdp
+from tac_loco.managers import (
+    CommandTerm,
+    CommandTermCfg,
+    ObservationGroupCfg,
+    ObservationTermCfg,
+    TermCfgError,
+    TerminationTermCfg,
+)
+
+
+class CountingCommand(CommandTerm):
+    """command[:, 0] counts resamplings per env, command[:, 1] counts updates."""
+
+    def __init__(self, cfg, env):
+        super().__init__(cfg, env)
+        self.command = torch.zeros(env.num_envs, 2)
+
+    def resample(self, env_ids, increment: float = 1.0):
+        self.command[env_ids, 0] += increment
+
+    def update(self):
+        self.command[:, 1] += 1.0
+
+    def reset(self, env_ids):
+        return {"updates": self.command[env_ids, 1].mean()}
+
+
+def build(commands, num_envs=3, **overrides) -> ManagerBasedRlEnv:
+    return ManagerBasedRlEnv(small_env_cfg(commands=commands, **overrides), sim=FakeSimulation(num_envs))
+
+
+def test_resampled_on_timer_and_at_reset():
+    stop = {"stop": TerminationTermCfg(func=stop_env_at, params={"env_id": 1, "step": 2})}
+    env = build(
+        {"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.06, 0.06))},
+        terminations=stop,
+        episode_length_s=10.0,
+    )
+    command = env.command_manager.get_command("count")
+    assert command[:, 0].tolist() == [1.0, 1.0, 1.0]
+    _, _, _, extras = env.step(zero_actions(env))
+    _, _, _, extras = env.step(zero_actions(env))
+    assert extras["log"]["Metrics/count/updates"].item() == 1.0
+    assert command[:, 0].tolist() == [1.0, 2.0, 1.0]
+    env.step(zero_actions(env))
+    assert command[:, 0].tolist() == [2.0, 2.0, 2.0]
+    assert command[:, 1].tolist() == [3.0, 3.0, 3.0]
+    for _ in range(2):
+        env.step(zero_actions(env))
+    assert command[:, 0].tolist() == [2.0, 3.0, 2.0]  # env 1's timer restarted at its reset in step 2
+
+
+def test_params_reach_resample_and_are_checked():
+    env = build(
+        {"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(1.0, 1.0), params={"increment": 5.0})}
+    )
+    assert env.command_manager.get_command("count")[:, 0].tolist() == [5.0] * 3
+    with pytest.raises(TermCfgError, match=r"command term 'count': unknown params key\(s\) \['incr'\]"):
+        build({"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(1.0, 1.0), params={"incr": 5.0})})
+
+
+def test_command_func_must_be_a_command_term_and_range_valid():
+    with pytest.raises(TermCfgError, match="func must be a subclass of CommandTerm"):
+        build({"bad": CommandTermCfg(func=mdp.is_alive, resampling_time_range=(1.0, 1.0))})
+    with pytest.raises(TermCfgError, match="resampling_time_range must satisfy 0 < low <= high"):
+        build({"bad": CommandTermCfg(func=CountingCommand, resampling_time_range=(2.0, 1.0))})
+    with pytest.raises(KeyError, match=r"unknown command 'nope'; allowed: \['count'\]"):
+        build(
+            {"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(1.0, 1.0))}
+        ).command_manager.get_command("nope")
+
+
+def test_uniform_velocity_command_in_range_and_observed():
+    commands = {
+        "base_velocity": CommandTermCfg(
+            func=mdp.UniformVelocityCommand,
+            resampling_time_range=(0.02, 0.02),
+            params={"lin_vel_x": (0.1, 0.8), "ang_vel_z": (-0.5, 0.5)},
+        )
+    }
+    observations = {
+        "policy": ObservationGroupCfg(
+            terms={"cmd": ObservationTermCfg(func=mdp.generated_command, params={"command_name": "base_velocity"})}
+        )
+    }
+    env = build(commands, num_envs=256, observations=observations)
+    before = env.get_observations()["policy"].clone()
+    obs, _, _, _ = env.step(zero_actions(env))
+    assert not torch.equal(before, obs["policy"])
+    assert 0.1 <= obs["policy"][:, 0].min() and obs["policy"][:, 0].max() <= 0.8
+    assert -0.5 <= obs["policy"][:, 1].min() and obs["policy"][:, 1].max() <= 0.5
+    for _ in range(env.max_episode_length - 1):
+        _, _, _, extras = env.step(zero_actions(env))
+    assert extras["log"]["Metrics/base_velocity/error_lin_vel_x"].item() == pytest.approx(0.45, abs=0.05)
