@@ -90,3 +90,25 @@ def test_feet_carry_the_robot_weight(sim):
     assert torch.allclose(vertical, torch.full((3,), weight), rtol=0.1)
     assert (sim.data.contact_force[:, CONTACT_SLOTS.index("trunk")].abs() < 1e-6).all()
     wp.synchronize()
+
+
+def test_randomisation_setters_write_per_env_model_values(sim):
+    ids = torch.tensor([0, 2])
+    sim.set_friction(ids, "gripper", torch.tensor([0.4, 1.1]))
+    sim.set_body_mass_offset(ids, "base", torch.tensor([1.5, -0.5]))
+    sim.set_pd_gain_scale(ids, "arm", torch.tensor([0.8, 1.2]))
+    mu = sim.solver.mjw_model.geom_friction.numpy()[:, int(sim._slot_of_geom.numpy().tolist().index(0)), 0]
+    assert mu == pytest.approx([0.4, 0.8, 1.1])
+    masses = sim.model.body_mass.numpy().reshape(3, -1)[:, sim.trunk_body]
+    assert masses == pytest.approx([6.921 + 1.5, 6.921, 6.921 - 0.5], abs=1e-4)
+    ke = sim.model.joint_target_ke.numpy().reshape(3, -1)[:, int(sim.actuated_dofs[13])]
+    assert ke == pytest.approx([30.0 * 0.8, 30.0, 30.0 * 1.2])
+    for _ in range(5):
+        sim.step()
+    assert not sim.nonfinite_envs().any()
+    with pytest.raises(ValueError, match=r"friction group 'wall' is unknown; allowed: \['gripper', 'ground'\]"):
+        sim.set_friction(ids, "wall", torch.ones(2))
+    with pytest.raises(ValueError, match=r"joint group 'tail' is unknown"):
+        sim.set_pd_gain_scale(ids, "tail", torch.ones(2))
+    with pytest.raises(ValueError, match=r"body 'wing' is unknown"):
+        sim.set_body_mass_offset(ids, "wing", torch.ones(2))

@@ -11,6 +11,7 @@ import warp as wp
 import newton
 from tac_loco.robots import go2_wx250s
 from tac_loco.sim.objects import ObjectCfg, add_object
+from tac_loco.tactile import TactileSensorCfg
 
 
 @dataclass
@@ -45,6 +46,8 @@ class SceneCfg:
     physics: PhysicsCfg = field(default_factory=PhysicsCfg)
     object: ObjectCfg = field(default_factory=ObjectCfg)
     robot: go2_wx250s.RobotCfg = field(default_factory=go2_wx250s.RobotCfg)
+    tactile: TactileSensorCfg | None = field(default_factory=TactileSensorCfg)
+    """The two taxel arrays, updated inside the captured step; None leaves them out (faster, proprio-only)."""
     mjcf_path: Path = go2_wx250s.MJCF_PATH
     initial_gripper_squeeze: float = 0.003
     """How far the gripper target closes past the object's surface at reset (m): the initial grip."""

@@ -16,9 +16,10 @@ import torch
 import warp as wp
 
 import newton
-from tac_loco.robots import go2_wx250s as robot
+from tac_loco.robots import go2_wx250s
 from tac_loco.sim.contact_forces import CONTACT_SLOTS, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
+from tac_loco.sim.tactile_bridge import TactileBridge
 
 SubstepCallback = Callable[["Simulation"], None]
 """Called inside the captured graph before every physics substep; it may only launch Warp work."""
@@ -93,6 +94,13 @@ class Simulation:
         self._init_indices()
         self._init_views()
         self._initial_joint_q = wp.to_torch(self.model.joint_q).clone().view(self.num_envs, -1)
+        self.tactile = TactileBridge(self, cfg.tactile, cfg.object) if cfg.tactile is not None else None
+        self._nominal = {
+            "body_mass": wp.to_torch(self.model.body_mass).clone(),
+            "body_inertia": wp.to_torch(self.model.body_inertia).clone(),
+            "ke": wp.to_torch(self.model.joint_target_ke).clone(),
+            "kd": wp.to_torch(self.model.joint_target_kd).clone(),
+        }
         self._graph = None
 
     # ------------------------------------------------------------------ layout
@@ -106,13 +114,13 @@ class Simulation:
         joint_labels = [label.rsplit("/", 1)[-1] for label in self.model.joint_label[: self.model.joint_count // n]]
         q_start = self.model.joint_q_start.numpy()
         qd_start = self.model.joint_qd_start.numpy()
-        joints = [joint_labels.index(name) for name in robot.ACTUATED_JOINTS]
+        joints = [joint_labels.index(name) for name in go2_wx250s.ACTUATED_JOINTS]
         self.actuated_coords = torch.tensor(q_start[joints], device=self.device)
         self.actuated_dofs = torch.tensor(qd_start[joints], device=self.device)
-        self.mimic_coord = int(q_start[joint_labels.index(robot.MIMIC_JOINT)])
-        self.mimic_dof = int(qd_start[joint_labels.index(robot.MIMIC_JOINT)])
-        self.trunk_body = body_index(labels, robot.TRUNK_BODY)
-        self.ee_body = body_index(labels, robot.EE_BODY)
+        self.mimic_coord = int(q_start[joint_labels.index(go2_wx250s.MIMIC_JOINT)])
+        self.mimic_dof = int(qd_start[joint_labels.index(go2_wx250s.MIMIC_JOINT)])
+        self.trunk_body = body_index(labels, go2_wx250s.TRUNK_BODY)
+        self.ee_body = body_index(labels, go2_wx250s.EE_BODY)
         self.object_body = body_index(labels, "object")
         self.object_coord = self.coords_per_env - 7
         self.object_dof = self.dofs_per_env - 6
@@ -122,23 +130,24 @@ class Simulation:
         upper = self.model.joint_limit_upper.numpy()[: self.dofs_per_env]
         dofs = qd_start[joints]
         self.joint_limits = torch.tensor(np.stack([lower[dofs], upper[dofs]], axis=1), device=self.device)
+        self._shapes_per_env = (self.model.shape_count - 1) // n
         self._slot_of_geom = self._contact_slot_table()
         self._contact_force = wp.zeros((n, len(CONTACT_SLOTS), 3), dtype=float, device=self.device)
         self._object_wrench = wp.zeros(n, dtype=wp.spatial_vector, device=self.device)
-        self._gripper_index = robot.ACTUATED_JOINTS.index(robot.GRIPPER_JOINT)
+        self._gripper_index = go2_wx250s.ACTUATED_JOINTS.index(go2_wx250s.GRIPPER_JOINT)
 
     def _contact_slot_table(self) -> wp.array:
         """Map each MuJoCo geom (same indices in every world) to its ``CONTACT_SLOTS`` entry or -1."""
-        shapes_per_env = (self.model.shape_count - 1) // self.num_envs  # the ground plane is last
+        shapes_per_env = self._shapes_per_env  # the ground plane is the last shape
         shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[:shapes_per_env]]
         trunk_shapes = {
             i for i, body in enumerate(self.model.shape_body.numpy()[:shapes_per_env])
-            if self.body_names[body] not in robot.FEET_BODIES + robot.PAD_BODIES and body != self.object_body
-            and shape_names[i] not in robot.FOOT_GEOMS
+            if self.body_names[body] not in go2_wx250s.FEET_BODIES + go2_wx250s.PAD_BODIES and body != self.object_body
+            and shape_names[i] not in go2_wx250s.FOOT_GEOMS
         }  # fmt: skip
         geom_to_shape = self.solver.mjc_geom_to_newton_shape.numpy()[0]
         slots = np.full(len(geom_to_shape), -1, dtype=np.int32)
-        named = dict(zip(robot.PAD_GEOMS + robot.FOOT_GEOMS, range(6), strict=True))
+        named = dict(zip(go2_wx250s.PAD_GEOMS + go2_wx250s.FOOT_GEOMS, range(6), strict=True))
         for geom, shape in enumerate(geom_to_shape):
             if shape < 0 or shape >= shapes_per_env:
                 continue
@@ -161,14 +170,14 @@ class Simulation:
         self._joint_q, self._joint_qd, self._target_q = joint_q, joint_qd, target_q
         first, last = int(self.actuated_coords[0]), int(self.actuated_coords[-1]) + 1
         first_dof, last_dof = int(self.actuated_dofs[0]), int(self.actuated_dofs[-1]) + 1
-        if last - first != robot.NUM_ACTUATED or last_dof - first_dof != robot.NUM_ACTUATED:
+        if last - first != go2_wx250s.NUM_ACTUATED or last_dof - first_dof != go2_wx250s.NUM_ACTUATED:
             raise RuntimeError("actuated joints are not contiguous in the model; views would need copies")
         self._actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
         self._actuator_order = self._actuator_permutation()
         self.data = SimData(
             joint_pos=joint_q[:, first:last],
             joint_vel=joint_qd[:, first_dof:last_dof],
-            joint_torque=torch.zeros(n, robot.NUM_ACTUATED, device=self.device),
+            joint_torque=torch.zeros(n, go2_wx250s.NUM_ACTUATED, device=self.device),
             joint_target=target_q[:, first:last],
             root_pose=body_q[:, self.trunk_body],
             root_vel=body_qd[:, self.trunk_body],
@@ -198,7 +207,7 @@ class Simulation:
         self._target_q[:, self.mimic_coord] = -self.data.joint_target[:, self._gripper_index]
 
     def _simulate(self) -> None:
-        for _ in range(self.decimation):
+        for substep in range(self.decimation):
             self.state.clear_forces()
             for callback in self._substep_callbacks:
                 callback(self)
@@ -210,6 +219,8 @@ class Simulation:
             )
             self.solver.step(self.state, self._next_state, self.control, None, self.physics_dt)
             self.state, self._next_state = self._next_state, self.state
+            if self.tactile is not None and (substep + 1) % self.tactile.substeps_per_update == 0:
+                self.tactile.update(self)
         if self.decimation % 2 == 1:
             self._next_state.assign(self.state)
             self.state, self._next_state = self._next_state, self.state
@@ -255,8 +266,8 @@ class Simulation:
         if env_ids.numel() == 0:
             return
         count = env_ids.numel()
-        _check_shape("joint_pos", joint_pos, (count, robot.NUM_ACTUATED))
-        _check_shape("joint_vel", joint_vel, (count, robot.NUM_ACTUATED))
+        _check_shape("joint_pos", joint_pos, (count, go2_wx250s.NUM_ACTUATED))
+        _check_shape("joint_vel", joint_vel, (count, go2_wx250s.NUM_ACTUATED))
         _check_shape("root_pose", root_pose, (count, 7))
         _check_shape("root_vel", root_vel, (count, 6))
         q = self._initial_joint_q[env_ids].clone()
@@ -289,6 +300,62 @@ class Simulation:
         self.data.joint_target[env_ids] = target
         self.data.object_wrench[env_ids] = 0.0
         self.data.contact_force[env_ids] = 0.0
+        if self.tactile is not None:
+            self.tactile.sensor.reset(env_ids)
+
+    # ------------------------------------------------------------------ per-env randomisation
+    def _env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
+        labels = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
+        local = torch.tensor([labels.index(name) for name in names], device=self.device)
+        return (env_ids[:, None] * self._shapes_per_env + local[None]).flatten()
+
+    def set_friction(self, env_ids: torch.Tensor, group: str, mu: torch.Tensor) -> None:
+        """Per-env sliding friction of the feet (``"ground"``: feet outrank the ground plane in MuJoCo's contact
+        priority, so their coefficient is the foot-ground one) or of the pads (``"gripper"``)."""
+        groups = {"ground": go2_wx250s.FOOT_GEOMS, "gripper": go2_wx250s.PAD_GEOMS}
+        if group not in groups:
+            raise ValueError(f"friction group {group!r} is unknown; allowed: {sorted(groups)}")
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        shapes = self._env_shapes(groups[group], env_ids)
+        per_shape = torch.as_tensor(mu, device=self.device, dtype=torch.float32).repeat_interleave(len(groups[group]))
+        wp.to_torch(self.model.shape_material_mu)[shapes] = per_shape
+        self.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+
+    def set_body_mass_offset(self, env_ids: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
+        """Add ``delta_kg`` to a body's nominal mass per env, scaling its inertia in proportion."""
+        if body not in self.body_names:
+            raise ValueError(f"body {body!r} is unknown; allowed: {self.body_names}")
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        index = env_ids * self.bodies_per_env + self.body_names.index(body)
+        nominal = self._nominal["body_mass"][index]
+        mass = (nominal + torch.as_tensor(delta_kg, device=self.device)).clamp_min(1e-3)
+        wp.to_torch(self.model.body_mass)[index] = mass
+        wp.to_torch(self.model.body_inv_mass)[index] = 1.0 / mass
+        inertia = self._nominal["body_inertia"][index] * (mass / nominal)[:, None, None]
+        wp.to_torch(self.model.body_inertia)[index] = inertia
+        wp.to_torch(self.model.body_inv_inertia)[index] = torch.linalg.inv(inertia)
+        self.solver.notify_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+
+    def set_pd_gain_scale(self, env_ids: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
+        """Scale the nominal PD stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``) per env."""
+        groups = {"legs": slice(0, 12), "arm": slice(12, 18), "gripper": slice(18, 19)}
+        if joint_group not in groups:
+            raise ValueError(f"joint group {joint_group!r} is unknown; allowed: {sorted(groups)}")
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        dofs = (env_ids[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None]).flatten()
+        width = groups[joint_group].stop - groups[joint_group].start
+        per_dof = torch.as_tensor(scale, device=self.device, dtype=torch.float32).repeat_interleave(width)
+        for key, array in (("ke", self.model.joint_target_ke), ("kd", self.model.joint_target_kd)):
+            wp.to_torch(array)[dofs] = self._nominal[key][dofs] * per_dof
+        self.solver.notify_model_changed(newton.ModelFlags.JOINT_DOF_PROPERTIES)
+
+    def randomize_tactile(self, env_ids: torch.Tensor, generator: torch.Generator | None = None) -> None:
+        """Draw each env's pad stiffness and penetration allowance and apply the stiffness to the pad contacts."""
+        if self.tactile is None:
+            raise RuntimeError("this scene has no tactile sensor (SceneCfg.tactile is None)")
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        self.tactile.sensor.randomize(env_ids, generator)
+        self.tactile.apply_pad_stiffness(self, env_ids)
 
     def nonfinite_envs(self) -> torch.Tensor:
         """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``."""

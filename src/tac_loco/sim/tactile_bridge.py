@@ -1,0 +1,132 @@
+"""Feeds the tactile sensor from the simulation inside the captured graph.
+
+The kernel gathers, from the *current* substep's state, the two tactile-site poses and velocities and the object's
+pose and velocity into fixed buffers, so ``TactileSensor.update`` reads the same addresses on every graph replay.
+Newton's ``body_qd`` holds the COM's linear velocity; the sensor wants each frame origin's, hence the lever arm.
+"""
+
+from __future__ import annotations
+
+import torch
+import warp as wp
+
+import newton
+from tac_loco.robots import go2_wx250s
+from tac_loco.sim.objects import ObjectCfg, strawberry_mesh
+from tac_loco.tactile import NUM_FINGERS, TactileSensor, TactileSensorCfg, shape_id
+
+
+@wp.func
+def _frame_velocity(pose: wp.transform, com_local: wp.vec3, body_qd: wp.spatial_vector, frame_pos: wp.vec3):
+    com_world = wp.transform_point(pose, com_local)
+    omega = wp.spatial_bottom(body_qd)
+    return wp.spatial_vector(wp.spatial_top(body_qd) + wp.cross(omega, frame_pos - com_world), omega)
+
+
+@wp.kernel
+def gather_tactile_inputs(
+    body_q: wp.array[wp.transform],
+    body_qd: wp.array[wp.spatial_vector],
+    body_com: wp.array[wp.vec3],
+    bodies_per_env: int,
+    finger_bodies: wp.array[int],
+    site_offsets: wp.array[wp.transform],
+    object_body: int,
+    sensor_pose: wp.array2d[wp.transform],
+    sensor_vel: wp.array2d[wp.spatial_vector],
+    object_pose: wp.array[wp.transform],
+    object_vel: wp.array[wp.spatial_vector],
+):
+    env, finger = wp.tid()
+    body = env * bodies_per_env + finger_bodies[finger]
+    site = body_q[body] * site_offsets[finger]
+    sensor_pose[env, finger] = site
+    sensor_vel[env, finger] = _frame_velocity(body_q[body], body_com[body], body_qd[body], wp.transform_get_translation(site))
+    if finger == 0:
+        obj = env * bodies_per_env + object_body
+        object_pose[env] = body_q[obj]
+        object_vel[env] = _frame_velocity(body_q[obj], body_com[obj], body_qd[obj], wp.transform_get_translation(body_q[obj]))
+
+
+def pad_solref_timeconst(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal: float, physics_dt: float):
+    """MuJoCo contact time constant for a pad stiffness: stiffness scales as 1 / timeconst^2 around the nominal
+    pair (``cfg.reference_stiffness``, ``nominal``), floored at 2 dt where MuJoCo's soft contacts stay stable."""
+    return (nominal * torch.sqrt(cfg.reference_stiffness / stiffness)).clamp_min(2.0 * physics_dt)
+
+
+class TactileBridge:
+    """Owns the sensor, its input buffers and the object's SDF description for one simulation."""
+
+    def __init__(self, sim, cfg: TactileSensorCfg, object_cfg: ObjectCfg) -> None:
+        n, device = sim.num_envs, sim.device
+        self.sensor = TactileSensor(cfg, n, device)
+        self.substeps_per_update = self.sensor.decimation(sim.physics_dt)
+        if sim.decimation % self.substeps_per_update != 0:
+            raise ValueError(
+                f"tactile.update_period={cfg.update_period} s must divide the control step "
+                f"({sim.decimation} x {sim.physics_dt} s) into whole sensor updates"
+            )
+        self.sensor_pose = torch.zeros(n, NUM_FINGERS, 7, device=device)
+        self.sensor_vel = torch.zeros(n, NUM_FINGERS, 6, device=device)
+        self.object_pose = torch.zeros(n, 7, device=device)
+        self.object_vel = torch.zeros(n, 6, device=device)
+        labels = [label.rsplit("/", 1)[-1] for label in sim.model.shape_label]
+        transforms = sim.model.shape_transform.numpy()
+        shape_body = sim.model.shape_body.numpy()
+        sites = [labels.index(name) for name in go2_wx250s.TACTILE_SITES]
+        self._finger_bodies = wp.array([int(shape_body[s]) for s in sites], dtype=int, device=device)
+        self._site_offsets = wp.array([wp.transform(*transforms[s]) for s in sites], dtype=wp.transform, device=device)
+        self.shape_ids = torch.full((n,), shape_id(object_cfg.shape), dtype=torch.int32, device=device)
+        self.shape_params = torch.tensor([_sdf_params(object_cfg)], device=device).repeat(n, 1)
+        self._mesh = None
+        self.mesh_ids = None
+        if object_cfg.shape == "mesh":
+            vertices, faces = strawberry_mesh(object_cfg.size[0])
+            self._mesh = wp.Mesh(
+                points=wp.array(vertices, dtype=wp.vec3, device=device),
+                indices=wp.array(faces.ravel(), dtype=wp.int32, device=device),
+            )
+            self.mesh_ids = torch.full((n,), int(self._mesh.id), dtype=torch.int64, device=device)
+        self._pad_shapes = torch.tensor(
+            [[i for i, name in enumerate(labels) if name == pad] for pad in go2_wx250s.PAD_GEOMS], device=device
+        ).T  # (N, 2): shape indices of each env's two pads
+        self._nominal_timeconst = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
+
+    def update(self, sim) -> None:
+        """Gather the inputs from ``sim.state`` and recompute the raw maps (Warp launches only)."""
+        wp.launch(
+            gather_tactile_inputs,
+            dim=(sim.num_envs, NUM_FINGERS),
+            inputs=[
+                sim.state.body_q, sim.state.body_qd, sim.model.body_com, sim.bodies_per_env, self._finger_bodies,
+                self._site_offsets, sim.object_body,
+            ],  # fmt: skip
+            outputs=[
+                wp.from_torch(self.sensor_pose, dtype=wp.transform),
+                wp.from_torch(self.sensor_vel, dtype=wp.spatial_vector),
+                wp.from_torch(self.object_pose, dtype=wp.transform),
+                wp.from_torch(self.object_vel, dtype=wp.spatial_vector),
+            ],
+            device=sim.device,
+        )
+        self.sensor.update(
+            self.sensor_pose, self.sensor_vel, self.object_pose, self.object_vel, self.shape_ids, self.shape_params,
+            self.mesh_ids,
+        )  # fmt: skip
+
+    def apply_pad_stiffness(self, sim, env_ids: torch.Tensor) -> None:
+        """Write the sensor's per-env pad stiffness into the pads' MuJoCo contact time constant."""
+        solref = wp.to_torch(sim.model.mujoco.solref)
+        timeconst = pad_solref_timeconst(self.sensor.stiffness[env_ids], self.sensor.cfg, self._nominal_timeconst,
+                                         sim.physics_dt)  # fmt: skip
+        shapes = self._pad_shapes[env_ids]
+        solref[shapes.flatten(), 0] = timeconst.repeat_interleave(NUM_FINGERS)
+        sim.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+
+
+def _sdf_params(cfg: ObjectCfg) -> list[float]:
+    """The tactile kernel's (N, 4) shape parameters for an object config."""
+    if cfg.shape == "mesh":
+        return [1.0, 1.0, 1.0, 0.0]  # the strawberry's vertices already carry the scale
+    return [*cfg.size, *([0.0] * (4 - len(cfg.size)))]
+
