@@ -24,9 +24,11 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--device", default="cuda:0" if torch.cuda.is_available() else "cpu")
     parser.add_argument("--object", default="cylinder", help="object shape")
     parser.add_argument("--no-graph", action="store_true", help="launch kernels one by one instead of a graph")
+    parser.add_argument("--tactile", action="store_true", help="include the 100 Hz taxel update in the step")
     args = parser.parse_args(argv)
 
     from tac_loco.sim import ObjectCfg, PhysicsCfg, SceneCfg, Simulation
+    from tac_loco.tactile import TactileSensorCfg
 
     wp.config.quiet = True
     cfg = SceneCfg(
@@ -34,6 +36,7 @@ def main(argv: list[str] | None = None) -> dict:
         device=args.device,
         physics=PhysicsCfg(use_graph=not args.no_graph),
         object=ObjectCfg(shape=args.object, size=_default_size(args.object)),
+        tactile=TactileSensorCfg() if args.tactile else None,
     )
     start = time.perf_counter()
     sim = Simulation(cfg)
@@ -65,6 +68,7 @@ def main(argv: list[str] | None = None) -> dict:
         "decimation": sim.decimation,
         "graph": not args.no_graph,
         "object": args.object,
+        "tactile": args.tactile,
         "build_s": round(build_s, 3),
         "first_step_s": round(first_step_s, 3),
         "env_steps_per_s": round(args.num_envs * args.steps / elapsed, 1),
