@@ -26,8 +26,8 @@ class PhysicsCfg:
     impratio: float = 10.0
     enable_multiccd: bool = True
     """Up to four contact points per pad-object pair: a contact patch instead of a pivot point."""
-    nconmax: int = 24
-    njmax: int = 128
+    nconmax: int = 32
+    njmax: int = 192
     contact_gap: float = 0.005
     ground_friction: float = 0.8
     use_graph: bool = True
