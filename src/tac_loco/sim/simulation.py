@@ -33,7 +33,7 @@ class SimData:
     """(N, 19) actuated joint positions in ``ACTUATED_JOINTS`` order (gripper: left-finger half gap, m)."""
     joint_vel: torch.Tensor
     joint_torque: torch.Tensor
-    """(N, 19) actuator torque/force of the last substep, after effort clipping."""
+    """(N, 19) actuator torque/force of the last substep, after effort clipping (MuJoCo's ``actuator_force``)."""
     joint_target: torch.Tensor
     """(N, 19) writable PD position targets; the mimic finger's target follows the gripper's."""
     root_pose: torch.Tensor
@@ -172,12 +172,14 @@ class Simulation:
         first_dof, last_dof = int(self.actuated_dofs[0]), int(self.actuated_dofs[-1]) + 1
         if last - first != go2_wx250s.NUM_ACTUATED or last_dof - first_dof != go2_wx250s.NUM_ACTUATED:
             raise RuntimeError("actuated joints are not contiguous in the model; views would need copies")
-        self._actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
-        self._actuator_order = self._actuator_permutation()
+        actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
+        order = self._actuator_permutation()
+        if not torch.equal(order, torch.arange(go2_wx250s.NUM_ACTUATED, device=self.device)):
+            raise RuntimeError(f"MuJoCo actuators are not in ACTUATED_JOINTS order ({order.tolist()})")
         self.data = SimData(
             joint_pos=joint_q[:, first:last],
             joint_vel=joint_qd[:, first_dof:last_dof],
-            joint_torque=torch.zeros(n, go2_wx250s.NUM_ACTUATED, device=self.device),
+            joint_torque=actuator_force,
             joint_target=target_q[:, first:last],
             root_pose=body_q[:, self.trunk_body],
             root_vel=body_qd[:, self.trunk_body],
@@ -235,7 +237,6 @@ class Simulation:
             if self._graph is None:
                 self._capture()
             wp.capture_launch(self._graph)
-        self.data.joint_torque.copy_(self._actuator_force[:, self._actuator_order])
 
     def _capture(self) -> None:
         # One eager pass loads every kernel module (capture records launches only); the state is restored after it.
