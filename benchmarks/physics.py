@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> dict:
     from tac_loco.sim import ObjectCfg, PhysicsCfg, SceneCfg, Simulation
     from tac_loco.tactile import TactileSensorCfg
 
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING
     cfg = SceneCfg(
         num_envs=args.num_envs,
         device=args.device,

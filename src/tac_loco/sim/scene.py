@@ -31,7 +31,9 @@ class PhysicsCfg:
     contact_gap: float = 0.005
     ground_friction: float = 0.8
     use_graph: bool = True
-    silence_solver_warnings: bool = True
+    warn_on_iteration_limits: bool = False
+    """Print mujoco_warp's warnings when a step hits the solver or line-search iteration cap. Off by default: the
+    caps are a deliberate speed trade-off. Capacity overflows (contacts, constraints) are always reported."""
     max_joint_speed: float = 200.0
     """A joint velocity above this (rad/s or m/s) marks the env's state as exploded."""
 

@@ -74,7 +74,6 @@ class Simulation:
         if self.decimation < 1:
             raise ValueError(f"physics.decimation={self.decimation} must be >= 1")
         self.model = build_model(cfg)
-        self._silence_solver_warnings = cfg.physics.silence_solver_warnings
         self.solver = newton.solvers.SolverMuJoCo(
             self.model,
             use_mujoco_contacts=True,
@@ -86,6 +85,11 @@ class Simulation:
             nconmax=cfg.physics.nconmax,
             njmax=cfg.physics.njmax,
         )
+        if not cfg.physics.warn_on_iteration_limits:
+            from mujoco_warp import OverflowType
+
+            options = self.solver.mjw_model.opt
+            options.warn_overflow = int(options.warn_overflow) & ~int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
         self.state = self.model.state()
         self._next_state = self.model.state()
         self.control = self.model.control()
