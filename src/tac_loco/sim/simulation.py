@@ -20,6 +20,7 @@ from tac_loco.robots import go2_wx250s
 from tac_loco.sim.contact_forces import CONTACT_SLOTS, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
 from tac_loco.sim.tactile_bridge import TactileBridge
+from tac_loco.utils.math import quat_apply, quat_mul
 
 SubstepCallback = Callable[["Simulation"], None]
 """Called inside the captured graph before every physics substep; it may only launch Warp work."""
@@ -136,6 +137,7 @@ class Simulation:
         self.joint_limits = torch.tensor(np.stack([lower[dofs], upper[dofs]], axis=1), device=self.device)
         self._shapes_per_env = (self.model.shape_count - 1) // n
         self._slot_of_geom = self._contact_slot_table()
+        self._init_tactile_sites()
         self._contact_force = wp.zeros((n, len(CONTACT_SLOTS), 3), dtype=float, device=self.device)
         self._object_wrench = wp.zeros(n, dtype=wp.spatial_vector, device=self.device)
         self._gripper_index = go2_wx250s.ACTUATED_JOINTS.index(go2_wx250s.GRIPPER_JOINT)
@@ -201,6 +203,20 @@ class Simulation:
         coords = (to_target % self.coords_per_env) if to_target.ndim == 1 else to_target[0]
         order = [int(np.flatnonzero(coords == c)[0]) for c in self.actuated_coords.tolist()]
         return torch.tensor(order, device=self.device)
+
+    def _init_tactile_sites(self) -> None:
+        labels = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
+        sites = [labels.index(name) for name in go2_wx250s.TACTILE_SITES]
+        shape_body = self.model.shape_body.numpy()
+        self.pad_bodies = torch.tensor([int(shape_body[s]) for s in sites], device=self.device)
+        self._site_offsets = torch.tensor(self.model.shape_transform.numpy()[sites], device=self.device)
+
+    def tactile_site_pose(self) -> torch.Tensor:
+        """(N, 2, 7) world poses of the two tactile frames (pad-face centres, +z toward the object)."""
+        finger = self.data.body_pose[:, self.pad_bodies]
+        offset = self._site_offsets.expand_as(finger)
+        position = finger[..., :3] + quat_apply(finger[..., 3:7], offset[..., :3])
+        return torch.cat((position, quat_mul(finger[..., 3:7], offset[..., 3:7])), dim=-1)
 
     # ------------------------------------------------------------------ stepping
     def add_substep_callback(self, callback: SubstepCallback) -> None:
