@@ -99,6 +99,8 @@ class Simulation:
         self._init_indices()
         self._init_views()
         self._initial_joint_q = wp.to_torch(self.model.joint_q).clone().view(self.num_envs, -1)
+        self.initial_joint_pos = self._initial_joint_q[0, self.actuated_coords].clone()
+        """(19,) the joint positions of a reset (gripper: pads just inside the object's surface)."""
         self.tactile = TactileBridge(self, cfg.tactile, cfg.object) if cfg.tactile is not None else None
         self._nominal = {
             "body_mass": wp.to_torch(self.model.body_mass).clone(),
@@ -131,6 +133,7 @@ class Simulation:
         self.object_dof = self.dofs_per_env - 6
         self.env_origins = torch.tensor(env_origins(self.model, n), device=self.device, dtype=torch.float32)
         self.default_joint_pos = torch.tensor(default_joint_pos(self.cfg), device=self.device)
+        """(19,) the default PD targets (gripper: squeezed past the object)."""
         lower = self.model.joint_limit_lower.numpy()[: self.dofs_per_env]
         upper = self.model.joint_limit_upper.numpy()[: self.dofs_per_env]
         dofs = qd_start[joints]
@@ -219,6 +222,11 @@ class Simulation:
         return torch.cat((position, quat_mul(finger[..., 3:7], offset[..., 3:7])), dim=-1)
 
     # ------------------------------------------------------------------ stepping
+    @property
+    def object_wrench_array(self) -> wp.array:
+        """The Warp array behind ``data.object_wrench``, for substep callbacks that compute the wrench on device."""
+        return self._object_wrench
+
     def add_substep_callback(self, callback: SubstepCallback) -> None:
         """Run ``callback(sim)`` before every substep (inside the graph); invalidates the captured graph."""
         self._substep_callbacks.append(callback)
