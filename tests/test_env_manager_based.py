@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium
 import pytest
 import torch
@@ -94,7 +96,7 @@ def test_step_order():
     env.step(zero_actions(env))
     assert TRACE == [
         "actions", "sim.step", "terminations", "rewards",
-        "curriculum", "sim.reset_envs", "event.reset", "command.resample",
+        "curriculum", "event.reset", "sim.reset_envs", "command.resample",
         "command.update", "event.interval", "observations",
     ]  # fmt: skip
     TRACE.clear()
@@ -197,3 +199,22 @@ def test_same_seed_same_rollout():
 
     first, second = rollout(), rollout()
     assert torch.equal(first, second)
+
+
+def test_state_cache_follows_resets_and_interval_events():
+    def roll_env_1(env, env_ids):
+        env.sim.data.root_pose[1, 3:7] = torch.tensor([1.0, 0.0, 0.0, 0.0])  # upside down
+
+    cfg = small_env_cfg(
+        episode_length_s=10.0,
+        observations={"policy": ObservationGroupCfg(terms={"g": ObservationTermCfg(func=mdp.projected_gravity)})},
+        rewards={"loco": RewardGroupCfg(terms={"tilt": RewardTermCfg(func=mdp.flat_orientation_l2, weight=1.0)})},
+        terminations={"stop": TerminationTermCfg(func=stop_env_at, params={"env_id": 0, "step": 1})},
+        events={"roll": EventTermCfg(func=roll_env_1, mode="interval", interval_range_s=(0.02, 0.02))},
+    )
+    env = ManagerBasedRlEnv(cfg, sim=FakeSimulation(2))
+    env.sim.data.root_pose[0, 3:7] = torch.tensor([math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)])
+    obs, reward, dones, _ = env.step(zero_actions(env))
+    assert dones.tolist() == [True, False]
+    assert reward.tolist() == pytest.approx([env.step_dt, 0.0], abs=1e-6)  # env 0 was rolled 90 deg before its reset
+    assert torch.allclose(obs["policy"], torch.tensor([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]]), atol=1e-6)

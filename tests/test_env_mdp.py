@@ -44,11 +44,11 @@ def test_foot_contact_and_height_shapes():
     assert mdp.base_height(env).shape == (2, 1)
 
 
-def test_reset_joints_stays_within_limits():
+def test_reset_joints_returns_state_within_limits():
     env = make_fake_env(64)
     ids = torch.arange(64)
-    mdp.reset_joints_around_default(env, ids, position_range=(-5.0, 5.0), velocity_range=(-1.0, 1.0))
+    state = mdp.reset_joints_around_default(env, ids, position_range=(-5.0, 5.0), velocity_range=(-1.0, 1.0))
+    assert set(state) == {"joint_pos", "joint_vel"} and state["joint_pos"].shape == (64, 19)
     lower, upper = env.sim.joint_limits.unbind(-1)
-    joint_pos = env.sim.data.joint_pos
-    assert (joint_pos >= lower - 1e-6).all() and (joint_pos <= upper + 1e-6).all()
-    assert env.sim.data.joint_vel.abs().max() <= 1.0 and env.sim.data.joint_vel.std() > 0.1
+    assert (state["joint_pos"] >= lower).all() and (state["joint_pos"] <= upper).all()
+    assert state["joint_vel"].abs().max() <= 1.0 and state["joint_vel"].std() > 0.1

@@ -7,7 +7,7 @@ import torch
 from fakes import FakeSimulation, small_env_cfg, stop_env_at, zero_actions
 
 from tac_loco.envs import ManagerBasedRlEnv, mdp
-from tac_loco.managers import EventTermCfg, TerminationTermCfg
+from tac_loco.managers import EventTermCfg, TermError, TerminationTermCfg
 
 
 def record(env, env_ids, calls: list, tag: str) -> None:
@@ -32,7 +32,7 @@ def test_startup_once_reset_for_reset_envs_only():
     assert calls[2:] == [("reset", 2, [2])]
 
 
-def test_reset_event_runs_after_the_simulation_reset():
+def test_reset_event_state_goes_into_one_simulation_reset():
     events = {
         "joints": EventTermCfg(
             func=mdp.reset_joints_around_default,
@@ -44,6 +44,20 @@ def test_reset_event_runs_after_the_simulation_reset():
     offsets = env.sim.data.joint_pos - env.sim.default_joint_pos
     assert torch.allclose(offsets[:, 0], torch.full((3,), 0.3))
     assert torch.allclose(offsets[:, 1:], torch.zeros(3, 18))
+    assert len(env.sim.reset_calls) == 1
+
+
+def test_reset_event_state_is_checked():
+    def bad_key(env, env_ids):
+        return {"joint_angle": torch.zeros(len(env_ids), 19)}
+
+    def joints(env, env_ids):
+        return {"joint_pos": env.sim.default_joint_pos.expand(len(env_ids), -1)}
+
+    with pytest.raises(TermError, match=r"event term 'bad' must return None or a dict with keys from \['joint_pos'"):
+        build({"bad": EventTermCfg(func=bad_key, mode="reset")})
+    with pytest.raises(TermError, match=r"event term 'second' sets \['joint_pos'\] that an earlier reset event"):
+        build({"first": EventTermCfg(func=joints, mode="reset"), "second": EventTermCfg(func=joints, mode="reset")})
 
 
 def test_interval_fires_on_each_envs_timer_and_restarts_at_reset():

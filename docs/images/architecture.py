@@ -63,7 +63,7 @@ steps = [
     ),
     (
         "5  reset of done envs",
-        "curriculum -> sim.reset_envs -> 'reset' events ->\nepisode logs -> action and history buffers cleared",
+        "curriculum -> 'reset' events (state overrides) ->\none sim.reset_envs -> episode logs, buffers cleared",
     ),
     ("6  CommandManager.compute", "resample envs whose due step came; update()"),
     ("7  EventManager.apply_interval", "'interval' events on per-env timers"),

@@ -32,7 +32,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     1. actions: the action manager writes joint targets into the simulation;
     2. ``sim.step()``: ``decimation`` physics substeps in one captured graph (the PD targets hold throughout);
     3. terminations, then rewards, on the post-step state;
-    4. reset of the done envs (curriculum, simulation state, reset events, manager buffers);
+    4. reset of the done envs (curriculum, reset events, one simulation reset, manager buffers);
     5. commands (timers and resampling), then interval events;
     6. observations, cached for ``get_observations``.
     """
@@ -62,6 +62,10 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.common_step_counter = 0
         self.extras: dict[str, Any] = {"log": {}}
+        self.state_cache: dict[str, Any] = {}
+        """Quantities derived from the simulation state that several terms read (e.g. base-frame velocities),
+        memoised by the terms; emptied whenever the state changes (step, reset, interval events). Terms must not
+        modify what they find there in place."""
         self._all_env_ids = torch.arange(self.num_envs, device=self.device)
 
         # Built in dependency order: observation terms read actions and commands, the alive reward reads terminations.
@@ -120,6 +124,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """
         self.action_manager.process(action.to(self.device))
         self.sim.step()
+        self.state_cache.clear()
         self.episode_length_buf += 1
         self.common_step_counter += 1
 
@@ -132,7 +137,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         if reset_ids.numel() > 0:
             self._reset_idx(reset_ids)
         self.command_manager.compute()
-        self.event_manager.apply_interval()
+        if self.event_manager.apply_interval():
+            self.state_cache.clear()
         self.obs_buf = self.observation_manager.compute()
 
         self.extras["time_outs"] = self.termination_manager.time_outs
@@ -143,7 +149,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """Start new episodes in ``env_ids``; the managers' episode logs go to ``extras["log"]`` first."""
         log = self.extras["log"]
         log.update(self.curriculum_manager.compute(env_ids))
-        self.sim.reset_envs(env_ids)
+        self.sim.reset_envs(env_ids, **self.event_manager.apply_reset(env_ids))
         log.update(self.event_manager.reset(env_ids))
         log.update(self.reward_manager.reset(env_ids))
         log.update(self.termination_manager.reset(env_ids))
@@ -151,3 +157,4 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         log.update(self.action_manager.reset(env_ids))
         log.update(self.observation_manager.reset(env_ids))
         self.episode_length_buf[env_ids] = 0
+        self.state_cache.clear()

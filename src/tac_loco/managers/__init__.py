@@ -3,7 +3,7 @@
 from tac_loco.managers.action_manager import ActionManager, ActionTerm, ActionTermCfg, JointPositionAction
 from tac_loco.managers.command_manager import CommandManager, CommandTerm, CommandTermCfg
 from tac_loco.managers.curriculum_manager import CurriculumManager, CurriculumTermCfg
-from tac_loco.managers.event_manager import EVENT_MODES, EventManager, EventTermCfg
+from tac_loco.managers.event_manager import EVENT_MODES, RESET_STATE_KEYS, EventManager, EventTermCfg
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.observation_manager import (
     GaussianNoiseCfg,
@@ -27,6 +27,7 @@ from tac_loco.managers.termination_manager import TerminationManager, Terminatio
 
 __all__ = [
     "EVENT_MODES",
+    "RESET_STATE_KEYS",
     "ActionManager",
     "ActionTerm",
     "ActionTermCfg",

@@ -8,21 +8,28 @@ from typing import TYPE_CHECKING
 import torch
 
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
-from tac_loco.managers.term_resolution import Term, TermCfgError, resolve_term
+from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 EVENT_MODES = ("startup", "reset", "interval")
+RESET_STATE_KEYS = ("joint_pos", "joint_vel", "root_pose", "root_vel")
+"""What a ``reset`` event may return: initial-state overrides for ``sim.reset_envs``."""
 
 
 @dataclass(kw_only=True)
 class EventTermCfg(ManagerTermCfg):
-    """``func(env, env_ids, **params)``, applied to the given envs only."""
+    """``func(env, env_ids, **params)``, applied to the given envs only.
+
+    A ``reset`` event may return a dict of initial-state overrides (keys from ``RESET_STATE_KEYS``, values with one
+    row per env of ``env_ids``): the env merges them and resets the simulation once, so randomising the initial pose
+    costs no second reset. Other events return None.
+    """
 
     mode: str
-    """``startup``: once for all envs after construction; ``reset``: for the envs being reset, after the
-    simulation put them back to the default state; ``interval``: whenever an env's timer runs out."""
+    """``startup``: once for all envs after construction; ``reset``: for the envs being reset, before the
+    simulation is reset; ``interval``: whenever an env's timer runs out."""
     interval_range_s: tuple[float, float] | None = None
     """Seconds between two ``interval`` events, drawn per env after each event and at reset."""
 
@@ -67,17 +74,34 @@ class EventManager:
         for term in self.terms_by_mode["startup"]:
             term(self._env, self._all_env_ids)
 
-    def apply_interval(self) -> None:
+    def apply_interval(self) -> bool:
+        """Run the interval events that are due; True if any ran (the simulation state may then have changed)."""
+        applied = False
         for term in self.terms_by_mode["interval"]:
             env_ids = (self._due_step[term.name] <= self._env.common_step_counter).nonzero().squeeze(-1)
             if env_ids.numel() > 0:
                 term(self._env, env_ids)
                 self._restart_timer(term, env_ids)
+                applied = True
+        return applied
+
+    def apply_reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Apply the ``reset`` events to ``env_ids``; returns the union of their initial-state overrides."""
+        state: dict[str, torch.Tensor] = {}
+        for term in self.terms_by_mode["reset"]:
+            overrides = term(self._env, env_ids)
+            if overrides is None:
+                continue
+            if not isinstance(overrides, dict) or not set(overrides) <= set(RESET_STATE_KEYS):
+                raise TermError(f"{term.label} must return None or a dict with keys from {list(RESET_STATE_KEYS)}")
+            clash = set(overrides) & set(state)
+            if clash:
+                raise TermError(f"{term.label} sets {sorted(clash)} that an earlier reset event already set")
+            state.update(overrides)
+        return state
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
-        """Apply the ``reset`` events to ``env_ids`` and restart their interval timers."""
-        for term in self.terms_by_mode["reset"]:
-            term(self._env, env_ids)
+        """Restart the interval timers of ``env_ids``."""
         for term in self.terms_by_mode["interval"]:
             self._restart_timer(term, env_ids)
         for terms in self.terms_by_mode.values():

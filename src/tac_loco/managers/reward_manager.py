@@ -55,28 +55,28 @@ class RewardManager:
         self.group_names = list(cfg)
         self.term_names = [term.name for term in self._terms]
         num_envs, device = env.num_envs, env.device
-        self._group_of_term = torch.tensor(
-            [self.group_names.index(name.split("/")[0]) for name in self.term_names], device=device
-        )
+        groups = torch.tensor([self.group_names.index(name.split("/")[0]) for name in self.term_names], device=device)
+        self._term_to_group = torch.nn.functional.one_hot(groups, len(self.group_names)).float()
+        """(num_terms, num_groups): summing terms into groups is then one matrix product."""
         self._scales = torch.tensor([term.cfg.weight * env.step_dt for term in self._terms], device=device)
-        self._values = torch.zeros(num_envs, len(self._terms), device=device)
-        self.step_reward = torch.zeros_like(self._values)
+        self.step_reward = torch.zeros(num_envs, len(self._terms), device=device)
         """The last step's weighted, dt-scaled value of every term, (num_envs, num_terms)."""
-        self.episode_sums = torch.zeros_like(self._values)
+        self.episode_sums = torch.zeros_like(self.step_reward)
         self.group_reward = torch.zeros(num_envs, len(self.group_names), device=device)
         """The last step's reward per group, (num_envs, num_groups) in the order of the config."""
 
     def compute(self, valid: torch.Tensor) -> torch.Tensor:
         """The scalar reward (num_envs,); envs where ``valid`` is False (a state gone non-finite) get zero."""
         shape = (self._env.num_envs,)
-        for index, term in enumerate(self._terms):
+        values = []
+        for term in self._terms:
             value = term(self._env)
             if value.shape != shape:
                 raise TermError(f"{term.label} must return shape {shape}, got {tuple(value.shape)}")
-            self._values[:, index] = value
-        self.step_reward = torch.where(valid.unsqueeze(1), self._values * self._scales, 0.0)
+            values.append(value)
+        self.step_reward = torch.where(valid.unsqueeze(1), torch.stack(values, dim=1) * self._scales, 0.0)
         self.episode_sums += self.step_reward
-        self.group_reward = torch.zeros_like(self.group_reward).index_add_(1, self._group_of_term, self.step_reward)
+        self.group_reward = self.step_reward @ self._term_to_group
         return self.group_reward.sum(dim=1)
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:

@@ -59,14 +59,15 @@ class TerminationManager:
     def compute(self, nonfinite: torch.Tensor) -> torch.Tensor:
         """The dones of this step; ``nonfinite`` (num_envs,) bool comes from the simulation."""
         shape = (self._env.num_envs,)
-        for index, term in enumerate(self._terms):
+        values = []
+        for term in self._terms:
             value = term(self._env)
             if value.shape != shape or value.dtype != torch.bool:
                 raise TermError(
                     f"{term.label} must return a bool tensor of shape {shape}, got {value.dtype} {tuple(value.shape)}"
                 )
-            self.term_dones[:, index] = value
-        self.term_dones[:, -1] = nonfinite
+            values.append(value)
+        self.term_dones = torch.stack([*values, nonfinite], dim=1)
         self.terminated = (self.term_dones & ~self._is_time_out).any(dim=1)
         self.time_outs = (self.term_dones & self._is_time_out).any(dim=1) & ~self.terminated
         return self.dones
@@ -79,7 +80,6 @@ class TerminationManager:
         nonfinite_ids = env_ids[dones[:, -1]]
         if nonfinite_ids.numel() > 0:
             log["Sim/nonfinite_env_ids"] = nonfinite_ids
-        self.term_dones[env_ids] = False
         for term in self._terms:
             term.reset(env_ids)
         return log

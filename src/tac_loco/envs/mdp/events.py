@@ -1,5 +1,6 @@
-"""Event terms: ``func(env, env_ids, **params)``; randomisation goes through the simulation's per-env setters,
-which change Newton's model arrays in place (no model rebuild)."""
+"""Event terms: ``func(env, env_ids, **params)``. Reset events return initial-state overrides for the one
+simulation reset; randomisation goes through the simulation's per-env setters, which change Newton's model arrays in
+place (no model rebuild)."""
 
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ def reset_joints_around_default(
     position_range: tuple[float, float],
     velocity_range: tuple[float, float],
     joint_names: tuple[str, ...] = ACTUATED_JOINTS,
-) -> None:
+) -> dict[str, torch.Tensor]:
     """Default pose plus uniform offsets on ``joint_names`` (clamped to the limits), uniform velocities there."""
     sim, index, count = env.sim, joint_index(joint_names, env.device), len(env_ids)
     joint_pos = sim.default_joint_pos.expand(count, -1).clone()
@@ -33,7 +34,7 @@ def reset_joints_around_default(
     joint_pos[:, index] = selected + _uniform(position_range, tuple(selected.shape), env.device)
     joint_vel[:, index] = _uniform(velocity_range, tuple(selected.shape), env.device)
     lower, upper = sim.joint_limits.unbind(-1)
-    sim.reset_envs(env_ids, joint_pos=joint_pos.clamp(lower, upper), joint_vel=joint_vel)
+    return {"joint_pos": joint_pos.clamp(lower, upper), "joint_vel": joint_vel}
 
 
 def randomize_friction(

@@ -16,25 +16,31 @@ if TYPE_CHECKING:
 
 
 def base_lin_vel(env: ManagerBasedRlEnv) -> torch.Tensor:
-    data = env.sim.data
-    return quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
+    return _base_frame(env)[:, 0]
 
 
 def base_ang_vel(env: ManagerBasedRlEnv) -> torch.Tensor:
-    data = env.sim.data
-    return quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
+    return _base_frame(env)[:, 1]
 
 
 def projected_gravity(env: ManagerBasedRlEnv) -> torch.Tensor:
     """The unit gravity direction in the base frame: (0, 0, -1) when upright."""
-    quat = env.sim.data.root_pose[:, 3:7]
-    return quat_apply_inverse(quat, _down(env.device).expand(quat.shape[0], 3))
+    return _base_frame(env)[:, 2]
 
 
-@functools.cache
-def _down(device: str) -> torch.Tensor:
-    """Built once per device: a host-to-device copy every step would stall the GPU queue."""
-    return torch.tensor([0.0, 0.0, -1.0], device=device)
+def _base_frame(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """(num_envs, 3, 3): base linear velocity, angular velocity and gravity direction in the base frame, as rows.
+
+    Observation, reward and command terms all read these, so they are rotated together once per simulation state
+    and kept in ``env.state_cache``.
+    """
+    frame = env.state_cache.get("base_frame")
+    if frame is None:
+        data = env.sim.data
+        down = _down(env.device).expand(env.num_envs, 3)
+        world = torch.stack((data.root_vel[:, :3], data.root_vel[:, 3:6], down), dim=1)
+        frame = env.state_cache["base_frame"] = quat_apply_inverse(data.root_pose[:, None, 3:7], world)
+    return frame
 
 
 def base_height(env: ManagerBasedRlEnv) -> torch.Tensor:
@@ -68,3 +74,9 @@ def generated_command(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor
 def foot_contact(env: ManagerBasedRlEnv, threshold: float = 1.0) -> torch.Tensor:
     """1 for each foot whose contact force exceeds ``threshold`` newtons, else 0; (num_envs, 4)."""
     return (env.sim.data.foot_contact_force.norm(dim=-1) > threshold).float()
+
+
+@functools.cache
+def _down(device: str) -> torch.Tensor:
+    """Built once per device: a host-to-device copy every step would stall the GPU queue."""
+    return torch.tensor([0.0, 0.0, -1.0], device=device)
