@@ -1,0 +1,53 @@
+"""TAC-LOCO domain randomisation and the randomised initial grasp configuration."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.managers import joint_index
+from tac_loco.robots.go2_wx250s import ARM_JOINTS
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+def _uniform(value_range: tuple[float, float], count: int, device: str) -> torch.Tensor:
+    return torch.empty(count, device=device).uniform_(*value_range)
+
+
+def randomize_static_dynamic_friction(
+    env: ManagerBasedRlEnv,
+    env_ids: torch.Tensor,
+    group: str,
+    static_range: tuple[float, float],
+    dynamic_range: tuple[float, float],
+) -> None:
+    """Draw a static and a dynamic coefficient per env (the paper's PhysX pair) and give MuJoCo, which has one
+    Coulomb coefficient for sticking and sliding, their mean, clamping dynamic <= static as PhysX requires."""
+    static = _uniform(static_range, len(env_ids), env.device)
+    dynamic = torch.minimum(_uniform(dynamic_range, len(env_ids), env.device), static)
+    env.sim.set_friction(env_ids, group, 0.5 * (static + dynamic))
+
+
+def reset_arm_configuration(
+    env: ManagerBasedRlEnv, env_ids: torch.Tensor, offset_range: dict[str, tuple[float, float]]
+) -> dict[str, torch.Tensor]:
+    """Initial pose: default legs, each arm joint offset uniformly (clamped to its limits), the gripper at the
+    established grasp (pads just inside the object's surface); the simulation then places the object at the EE."""
+    unknown = set(offset_range) - set(ARM_JOINTS)
+    if unknown:
+        raise ValueError(f"offset_range names unknown arm joints {sorted(unknown)}; allowed: {list(ARM_JOINTS)}")
+    sim = env.sim
+    joint_pos = sim.initial_joint_pos.expand(len(env_ids), -1).clone()
+    for name, value_range in offset_range.items():
+        column = int(joint_index((name,), env.device)[0])
+        joint_pos[:, column] += _uniform(value_range, len(env_ids), env.device)
+    lower, upper = sim.joint_limits.unbind(-1)
+    return {"joint_pos": joint_pos.clamp(lower, upper)}
+
+
+def randomize_tactile(env: ManagerBasedRlEnv, env_ids: torch.Tensor) -> None:
+    """Pad compliant-contact stiffness and taxel penetration allowance per env (see docs/tactile.md)."""
+    env.sim.randomize_tactile(env_ids)

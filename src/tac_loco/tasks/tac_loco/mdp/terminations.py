@@ -1,0 +1,94 @@
+"""TAC-LOCO terminations and the per-episode grasp metrics they own.
+
+``GraspMonitor`` is a termination term (object loss: the episode ends a grace period after the object left the
+gripper) that also accumulates the episode metrics the paper reports: success (trajectory completed without losing
+the grasp), trajectory progress at the loss, mean grasp force and mean gripper width.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.envs.mdp.observations import projected_gravity
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
+from tac_loco.sim.contact_forces import CONTACT_SLOTS
+from tac_loco.utils.math import frame_relative_position
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+    from tac_loco.managers import TerminationTermCfg
+
+GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
+TRUNK_SLOT = CONTACT_SLOTS.index("trunk")
+
+
+def trajectory_complete(env: ManagerBasedRlEnv, command_name: str = "ee_position") -> torch.Tensor:
+    """The EE trajectory reached its end: the episode's natural time-out."""
+    return env.command_manager.get_term(command_name).progress >= 1.0
+
+
+def robot_fallen(
+    env: ManagerBasedRlEnv, min_height: float, max_tilt_cos: float, contact_threshold: float
+) -> torch.Tensor:
+    """Trunk or arm touching the ground, trunk below ``min_height``, or tilted past acos(``max_tilt_cos``)."""
+    data = env.sim.data
+    trunk_contact = data.contact_force[:, TRUNK_SLOT].norm(dim=1) > contact_threshold
+    too_low = data.root_pose[:, 2] < min_height
+    tilted = -projected_gravity(env)[:, 2] < max_tilt_cos
+    return trunk_contact | too_low | tilted
+
+
+class GraspMonitor:
+    """Object-loss termination plus grasp metrics; ``lost`` latches once the object is ``loss_distance`` from the
+    EE, and the env terminates ``grace_period_s`` later."""
+
+    def __init__(self, cfg: TerminationTermCfg, env: ManagerBasedRlEnv) -> None:
+        n, device = env.num_envs, env.device
+        self.env = env
+        self.lost = torch.zeros(n, dtype=torch.bool, device=device)
+        self.time_since_loss = torch.zeros(n, device=device)
+        self.progress_at_loss = torch.ones(n, device=device)
+        self._force_sum = torch.zeros(n, device=device)
+        self._width_sum = torch.zeros(n, device=device)
+        self._steps = torch.zeros(n, device=device)
+
+    def __call__(
+        self, env: ManagerBasedRlEnv, loss_distance: float, grace_period_s: float, command_name: str = "ee_position"
+    ) -> torch.Tensor:
+        data = env.sim.data
+        offset = frame_relative_position(data.body_pose[:, env.sim.ee_body], data.object_pose[:, :3])
+        newly_lost = ~self.lost & (offset.norm(dim=1) > loss_distance)
+        progress = env.command_manager.get_term(command_name).progress
+        self.progress_at_loss = torch.where(newly_lost, progress, self.progress_at_loss)
+        self.lost |= newly_lost
+        self.time_since_loss = torch.where(self.lost, self.time_since_loss + env.step_dt, self.time_since_loss)
+        held = ~self.lost
+        force = 0.5 * data.pad_contact_force.norm(dim=-1).sum(dim=1)
+        self._force_sum += torch.where(held, force, 0.0)
+        self._width_sum += torch.where(held, 2.0 * data.joint_pos[:, GRIPPER], 0.0)
+        self._steps += held.float()
+        return self.time_since_loss >= grace_period_s
+
+    def episode_metrics(self, env_ids: torch.Tensor, command_name: str = "ee_position") -> dict[str, torch.Tensor]:
+        """Per-env metrics of the ending episodes (call before ``reset``)."""
+        progress = self.env.command_manager.get_term(command_name).progress[env_ids]
+        lost = self.lost[env_ids]
+        steps = self._steps[env_ids].clamp(min=1.0)
+        return {
+            "success": (~lost & (progress >= 1.0)).float(),
+            "progress_at_failure": torch.where(lost, self.progress_at_loss[env_ids], progress),
+            "mean_grasp_force": self._force_sum[env_ids] / steps,
+            "mean_gripper_width": self._width_sum[env_ids] / steps,
+        }
+
+    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
+        metrics = {key: value.mean() for key, value in self.episode_metrics(env_ids).items()}
+        self.lost[env_ids] = False
+        self.time_since_loss[env_ids] = 0.0
+        self.progress_at_loss[env_ids] = 1.0
+        self._force_sum[env_ids] = 0.0
+        self._width_sum[env_ids] = 0.0
+        self._steps[env_ids] = 0.0
+        return metrics

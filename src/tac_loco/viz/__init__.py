@@ -1,0 +1,1 @@
+"""Visualisation: rerun logging of rollouts and rendered frames."""

@@ -1,0 +1,210 @@
+"""Rerun logging of a running env: bodies in 3D, the pull as an arrow, tactile maps, grasp and tracking series.
+
+Entity layout (one subtree per logged env ``e``), also relied on by tests and docs:
+
+    world/env_e/<body>               body transforms; its collision primitives as static children
+    world/env_e/external_force       arrow from the object, 5 cm per newton
+    tactile/env_e/raw                both pads' raw maps, rendered (left | right)
+    tactile/env_e/normalized         the policy's normalised maps, rendered
+    series/env_e/...                 scalar time series (see ``SERIES``)
+    events/env_e                     text log: episode start, release of the pull, object lost
+
+Timelines: ``step`` (control steps) and ``sim_time`` (seconds).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import rerun as rr
+import torch
+
+import newton
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
+from tac_loco.tactile import render_tactile_pair
+from tac_loco.utils.math import frame_relative_position, quat_apply_inverse
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+ARROW_METRES_PER_NEWTON = 0.05
+GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
+SERIES = (
+    "gripper_width", "grasp_force/left", "grasp_force/right", "object_ee/distance", "object_ee/relative_speed",
+    "external_force/magnitude", "base_velocity/x", "base_velocity/x_command", "base_velocity/yaw",
+    "base_velocity/yaw_command", "ee/x", "ee/y", "ee/z", "ee/x_reference", "ee/y_reference", "ee/z_reference",
+    "tactile/sum_left", "tactile/sum_right",
+)  # fmt: skip
+
+
+def open_recording(rrd_path: str | None, spawn: bool, application: str = "tac_loco") -> None:
+    """Start a recording that goes to ``rrd_path`` (headless) or to a spawned viewer."""
+    rr.init(application)
+    if rrd_path is None:
+        if spawn:
+            rr.spawn()
+        return
+    path = Path(rrd_path)
+    if not path.parent.exists() or not _writable(path.parent):
+        raise PermissionError(f"play.rrd={rrd_path!r}: directory {str(path.parent)!r} does not exist or is not writable")
+    rr.save(str(path))
+
+
+def _writable(directory: Path) -> bool:
+    probe = directory / ".tac_loco_write_probe"
+    try:
+        probe.touch()
+        probe.unlink()
+    except OSError:
+        return False
+    return True
+
+
+class RerunLogger:
+    """Logs ``env_ids`` of a ``ManagerBasedRlEnv`` each control step (call ``log_step`` after ``env.step``)."""
+
+    def __init__(self, env: ManagerBasedRlEnv, env_ids: list[int]) -> None:
+        self.env = env
+        self.env_ids = env_ids
+        self.sim = env.sim
+        self._pull = _find_event_instance(env, "ObjectPullForce")
+        self._released = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
+        self._log_static_geometry()
+
+    def _log_static_geometry(self) -> None:
+        model = self.sim.model
+        per_env = (model.shape_count - 1) // self.sim.num_envs
+        types = model.shape_type.numpy()[:per_env]
+        scales = model.shape_scale.numpy()[:per_env]
+        transforms = model.shape_transform.numpy()[:per_env]
+        bodies = model.shape_body.numpy()[:per_env]
+        flags = model.shape_flags.numpy()[:per_env]
+        for env_id in self.env_ids:
+            for shape in range(per_env):
+                if flags[shape] & int(newton.ShapeFlags.SITE):
+                    continue
+                entity = f"world/env_{env_id}/{self.sim.body_names[bodies[shape]]}/shape_{shape}"
+                pose = transforms[shape]
+                rr.log(entity, rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])), static=True)
+                primitive = _primitive(
+                    int(types[shape]), scales[shape], self.sim.body_names[bodies[shape]], model.shape_source[shape]
+                )
+                if primitive is not None:
+                    rr.log(entity, primitive, static=True)
+        rr.log("world/ground", rr.Boxes3D(half_sizes=[[3.0, 3.0, 0.001]], colors=[[90, 90, 90]]), static=True)
+
+    def log_step(self, step: int, dones: torch.Tensor | None = None) -> None:
+        rr.set_time("step", sequence=step)
+        rr.set_time("sim_time", duration=step * self.env.step_dt)
+        data = self.sim.data
+        body_pose = data.body_pose.cpu().numpy()
+        for env_id in self.env_ids:
+            for body, name in enumerate(self.sim.body_names):
+                pose = body_pose[env_id, body]
+                rr.log(f"world/env_{env_id}/{name}", rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])))
+        series = self._series()
+        for env_id in self.env_ids:
+            for key, values in series.items():
+                rr.log(f"series/env_{env_id}/{key}", rr.Scalars(float(values[env_id])))
+        self._log_force_arrows()
+        self._log_tactile()
+        self._log_events(dones)
+
+    def _series(self) -> dict[str, torch.Tensor]:
+        env, data, sim = self.env, self.sim.data, self.sim
+        ee_pose = data.body_pose[:, sim.ee_body]
+        pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), data.pad_contact_force)
+        relative_velocity = data.object_vel[:, :3] - data.body_vel[:, sim.ee_body, :3]
+        velocity_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
+        angular_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
+        ee_body = frame_relative_position(data.root_pose, ee_pose[:, :3])
+        series = {
+            "gripper_width": 2.0 * data.joint_pos[:, GRIPPER],
+            "grasp_force/left": pad_local[:, 0, 1].abs(),
+            "grasp_force/right": pad_local[:, 1, 1].abs(),
+            "object_ee/distance": frame_relative_position(ee_pose, data.object_pose[:, :3]).norm(dim=1),
+            "object_ee/relative_speed": relative_velocity.norm(dim=1),
+            "external_force/magnitude": self._pull.force.norm(dim=1) if self._pull else torch.zeros(env.num_envs),
+            "base_velocity/x": velocity_body[:, 0],
+            "base_velocity/yaw": angular_body[:, 2],
+            "ee/x": ee_body[:, 0], "ee/y": ee_body[:, 1], "ee/z": ee_body[:, 2],
+        }  # fmt: skip
+        commands = env.command_manager.term_names
+        if "base_velocity" in commands:
+            command = env.command_manager.get_command("base_velocity")
+            series["base_velocity/x_command"], series["base_velocity/yaw_command"] = command[:, 0], command[:, 1]
+        if "ee_position" in commands:
+            reference = env.command_manager.get_command("ee_position")
+            for axis, label in enumerate("xyz"):
+                series[f"ee/{label}_reference"] = reference[:, axis]
+        if sim.tactile is not None:
+            sums = sim.tactile.sensor.forces.sum(dim=(2, 3))
+            series["tactile/sum_left"], series["tactile/sum_right"] = sums[:, 0], sums[:, 1]
+        return {key: value.detach().cpu() for key, value in series.items()}
+
+    def _log_force_arrows(self) -> None:
+        if self._pull is None:
+            return
+        origins = self.sim.data.object_pose[:, :3].cpu().numpy()
+        vectors = (self._pull.force * ARROW_METRES_PER_NEWTON).cpu().numpy()
+        for env_id in self.env_ids:
+            rr.log(
+                f"world/env_{env_id}/external_force",
+                rr.Arrows3D(origins=[origins[env_id]], vectors=[vectors[env_id]], colors=[[230, 60, 40]]),
+            )
+
+    def _log_tactile(self) -> None:
+        tactile = self.sim.tactile
+        if tactile is None:
+            return
+        raw = tactile.sensor.forces.cpu().numpy()
+        normalized = tactile.sensor.normalized().view(-1, 2, *raw.shape[2:]).cpu().numpy()
+        for env_id in self.env_ids:
+            rr.log(f"tactile/env_{env_id}/raw", rr.Image(render_tactile_pair(raw[env_id])))
+            rr.log(f"tactile/env_{env_id}/normalized", rr.Image(render_tactile_pair(normalized[env_id], vmax=1.0)))
+
+    def _log_events(self, dones: torch.Tensor | None) -> None:
+        monitor = _find_termination_instance(self.env, "GraspMonitor")
+        for env_id in self.env_ids:
+            if dones is not None and bool(dones[env_id]):
+                rr.log(f"events/env_{env_id}", rr.TextLog("episode start", level="INFO"))
+                self._released[env_id] = False
+            if self._pull is not None and bool(self._pull.released[env_id]) and not bool(self._released[env_id]):
+                rr.log(f"events/env_{env_id}", rr.TextLog("pull released (threshold exceeded)", level="WARN"))
+                self._released[env_id] = True
+            if monitor is not None and bool(monitor.lost[env_id]) and float(monitor.time_since_loss[env_id]) <= self.env.step_dt:
+                rr.log(f"events/env_{env_id}", rr.TextLog("object lost", level="ERROR"))
+
+
+def _primitive(geo_type: int, scale: np.ndarray, body: str, source: object):
+    color = [[200, 60, 60]] if body == "object" else [[70, 130, 200]] if "pad" in body or "finger" in body else [[180, 180, 180]]
+    if geo_type == int(newton.GeoType.BOX):
+        return rr.Boxes3D(half_sizes=[scale], colors=color)
+    if geo_type == int(newton.GeoType.SPHERE):
+        return rr.Ellipsoids3D(half_sizes=[[scale[0]] * 3], colors=color)
+    if geo_type == int(newton.GeoType.CAPSULE):
+        return rr.Capsules3D(lengths=[2.0 * scale[1]], radii=[scale[0]], translations=[[0.0, 0.0, -scale[1]]], colors=color)
+    if geo_type == int(newton.GeoType.CYLINDER):
+        return rr.Cylinders3D(lengths=[2.0 * scale[1]], radii=[scale[0]], colors=color)
+    if geo_type == int(newton.GeoType.MESH):
+        vertices = np.asarray(source.vertices) * scale
+        return rr.Mesh3D(vertex_positions=vertices, triangle_indices=np.asarray(source.indices).reshape(-1, 3),
+                         albedo_factor=color[0])  # fmt: skip
+    return None
+
+
+def _find_event_instance(env: ManagerBasedRlEnv, class_name: str):
+    for terms in env.event_manager.terms_by_mode.values():
+        for term in terms:
+            if type(term.instance).__name__ == class_name:
+                return term.instance
+    return None
+
+
+def _find_termination_instance(env: ManagerBasedRlEnv, class_name: str):
+    for term in env.termination_manager._terms:
+        if type(term.instance).__name__ == class_name:
+            return term.instance
+    return None
