@@ -61,3 +61,16 @@ def test_unknown_override_is_rejected_by_hydra():
     result = subprocess.run([sys.executable, "play.py", "play.stepz=3"], capture_output=True, text=True,
                             cwd=Path(__file__).resolve().parents[1])  # fmt: skip
     assert result.returncode != 0 and "stepz" in result.stderr
+
+
+def test_usd_animation_has_time_sampled_bodies(tmp_path):
+    from pxr import Usd
+
+    usd = tmp_path / "rollout.usda"
+    play.play(config("task=stand", "env.num_envs=1", "sim.device=cpu", "play.steps=5", f"play.rrd={tmp_path / 'r.rrd'}",
+                     f"play.usd={usd}"))  # fmt: skip
+    stage = Usd.Stage.Open(str(usd))
+    base = stage.GetPrimAtPath("/World/env_0/base")
+    assert base.IsValid() and stage.GetEndTimeCode() == 4
+    assert len(base.GetAttribute("xformOp:translate").GetTimeSamples()) == 5
+    assert stage.GetPrimAtPath("/World/env_0/object").IsValid()
