@@ -329,6 +329,7 @@ class Simulation:
         self.data.joint_target[env_ids] = target
         self.data.object_wrench[env_ids] = 0.0
         self.data.contact_force[env_ids] = 0.0
+        self.data.joint_torque[env_ids] = 0.0  # MuJoCo's last actuator forces, possibly NaN; recomputed next step
         if self.tactile is not None:
             self.tactile.sensor.reset(env_ids)
 
