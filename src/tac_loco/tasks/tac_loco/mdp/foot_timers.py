@@ -1,0 +1,67 @@
+"""Per-foot air and contact timers, shared by the feet air-time and feet gait rewards.
+
+Both rewards read the same timers, and the timers must advance exactly once per env step whichever term asks first,
+so one ``FootTimers`` per (env, contact threshold) is kept here and advanced lazily: ``update()`` is a no-op once the
+env's ``common_step_counter`` has been seen (the reward manager calls its terms every step, so none is missed).
+Feet are in ``FOOT_GEOMS`` order (FL, FR, RL, RR).
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import TYPE_CHECKING
+
+import torch
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+_SHARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+class FootTimers:
+    """Isaac Lab's contact-sensor timers, sampled once per control step from the foot contact forces.
+
+    - ``air_time`` T^a: time since the foot left the ground (0 while in contact);
+    - ``contact_time`` T^c: time since it touched down (0 while in the air);
+    - ``touchdown``: the foot was in the air at the last step and is in contact now;
+    - ``last_air_time``: duration of the swing that ended at the latest touchdown, this step's dt included (the
+      touchdown happened somewhere within it), as legged_gym's ``feet_air_time`` counts it.
+    """
+
+    def __init__(self, env: ManagerBasedRlEnv, threshold: float) -> None:
+        self.env = env
+        self.threshold = threshold
+        shape = (env.num_envs, 4)
+        self.air_time = torch.zeros(shape, device=env.device)
+        self.contact_time = torch.zeros(shape, device=env.device)
+        self.last_air_time = torch.zeros(shape, device=env.device)
+        self.touchdown = torch.zeros(shape, dtype=torch.bool, device=env.device)
+        self._updated_at = env.common_step_counter
+
+    @staticmethod
+    def of(env: ManagerBasedRlEnv, threshold: float) -> FootTimers:
+        """The env's timers for this contact threshold, created on first use."""
+        per_threshold = _SHARED.setdefault(env, {})
+        if threshold not in per_threshold:
+            per_threshold[threshold] = FootTimers(env, threshold)
+        return per_threshold[threshold]
+
+    def update(self) -> None:
+        """Advance by one control step from the current foot forces, at most once per env step."""
+        if self.env.common_step_counter == self._updated_at:
+            return
+        self._updated_at = self.env.common_step_counter
+        dt = self.env.step_dt
+        contact = self.env.sim.data.foot_contact_force.norm(dim=-1) > self.threshold
+        self.touchdown = contact & (self.air_time > 0.0)
+        self.last_air_time = torch.where(self.touchdown, self.air_time + dt, self.last_air_time)
+        self.air_time = torch.where(contact, 0.0, self.air_time + dt)
+        self.contact_time = torch.where(contact, self.contact_time + dt, 0.0)
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        """A new episode starts with no swing or stance history (the first step then starts the clocks)."""
+        self.air_time[env_ids] = 0.0
+        self.contact_time[env_ids] = 0.0
+        self.last_air_time[env_ids] = 0.0
+        self.touchdown[env_ids] = False

@@ -1,0 +1,170 @@
+"""TAC-LOCO reward terms, each exactly its equation in the paper's reward table, unweighted.
+
+Weights and constants come from ``TacLocoRewardCfg``; terms the generic ``tac_loco.envs.mdp`` already has (base
+height, orientation, leg torques, joint deviations, action rate) are reused from there by the reward config.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
+from tac_loco.managers import RewardTermCfg, joint_index
+from tac_loco.robots.go2_wx250s import LEG_JOINTS
+from tac_loco.tasks.tac_loco.mdp.foot_timers import FootTimers
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
+
+if TYPE_CHECKING:
+    from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+FL, FR, RL, RR = range(4)
+SYNC_PAIRS = ((FR, RL), (FL, RR))
+"""C_1, C_2: the diagonal pairs that move together in a trot."""
+ANTI_PAIRS = ((FR, FL), (RL, RR), (FL, RL), (FR, RR))
+"""C_fr, C_re, C_L, C_R: front, rear, left and right pairs, which alternate in a trot."""
+
+
+# ---------------------------------------------------------------------- manipulation
+def object_retention(env: ManagerBasedRlEnv, distance: float, sharpness: float) -> torch.Tensor:
+    """0.5 (-tanh(alpha (d - d_c)) - 1), d = ||p_obj - p_ee||: ~0 while held, -> -1 once the object is gone."""
+    data = env.sim.data
+    d = (data.object_pose[:, :3] - data.body_pose[:, env.sim.ee_body, :3]).norm(dim=1)
+    return 0.5 * (-torch.tanh(sharpness * (d - distance)) - 1.0)
+
+
+def object_slip(env: ManagerBasedRlEnv, velocity: float) -> torch.Tensor:
+    """1[||v_obj - v_ee|| > v_c]."""
+    data = env.sim.data
+    relative = data.object_vel[:, :3] - data.body_vel[:, env.sim.ee_body, :3]
+    return (relative.norm(dim=1) > velocity).float()
+
+
+def grasp_force_norm(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """sum over the two pads of ||F_b||, the contact force on each pad."""
+    return env.sim.data.pad_contact_force.norm(dim=-1).sum(dim=1)
+
+
+def ee_position_exp(env: ManagerBasedRlEnv, command_name: str, sigma: float) -> torch.Tensor:
+    """exp(-2 ||p_cmd - p_ee||_1 / sigma^2), both in the body frame."""
+    error = (env.command_manager.get_command(command_name) - ee_position_b(env)).abs().sum(dim=1)
+    return torch.exp(-2.0 * error / sigma**2)
+
+
+def ee_position_l1(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor:
+    """-||p_cmd - p_ee||_1 (the table's sign: negative here, positive weight)."""
+    return -(env.command_manager.get_command(command_name) - ee_position_b(env)).abs().sum(dim=1)
+
+
+def action_terms_rate_l2(env: ManagerBasedRlEnv, action_terms: tuple[str, ...]) -> torch.Tensor:
+    """sum_j (a_t,j - a_t-1,j)^2 over the joints of several action terms (e.g. arm and gripper)."""
+    return (_action_change(env, action_terms) ** 2).sum(dim=1)
+
+
+def action_smoothness(env: ManagerBasedRlEnv, action_terms: tuple[str, ...]) -> torch.Tensor:
+    """||a_t - a_t-1||_2 over the joints of the given action terms (the unsquared norm, as printed)."""
+    return _action_change(env, action_terms).norm(dim=1)
+
+
+def _action_change(env: ManagerBasedRlEnv, action_terms: tuple[str, ...]) -> torch.Tensor:
+    manager = env.action_manager
+    columns = [manager.term_slices[name] for name in action_terms]
+    return torch.cat([manager.action[:, c] - manager.prev_action[:, c] for c in columns], dim=1)
+
+
+# ---------------------------------------------------------------------- locomotion
+def lin_vel_x_exp(env: ManagerBasedRlEnv, command_name: str, sigma: float) -> torch.Tensor:
+    """exp(-(v_cmd - v_x)^2 / sigma^2), v_x the forward body-frame velocity."""
+    command = env.command_manager.get_command(command_name)[:, 0]
+    return torch.exp(-((command - base_lin_vel(env)[:, 0]) ** 2) / sigma**2)
+
+
+def yaw_rate_exp(env: ManagerBasedRlEnv, command_name: str, sigma: float) -> torch.Tensor:
+    """exp(-(omega_cmd - omega_z)^2 / sigma^2), omega_z the body-frame yaw rate."""
+    command = env.command_manager.get_command(command_name)[:, 1]
+    return torch.exp(-((command - base_ang_vel(env)[:, 2]) ** 2) / sigma**2)
+
+
+def lin_vel_z_l2(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """v_z^2 in the body frame."""
+    return base_lin_vel(env)[:, 2] ** 2
+
+
+def ang_vel_xy_l2(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """omega_x^2 + omega_y^2 in the body frame."""
+    return (base_ang_vel(env)[:, :2] ** 2).sum(dim=1)
+
+
+def feet_contact_force_min(env: ManagerBasedRlEnv, force_cap: float) -> torch.Tensor:
+    """clip(min_i ||F_i||, 0, F_c): rewards every foot carrying at least F_c."""
+    return env.sim.data.foot_contact_force.norm(dim=-1).amin(dim=1).clamp(0.0, force_cap)
+
+
+class JointAccelerationL2:
+    """sum_j qdd_j^2, qdd by finite difference of the joint velocity over the control step.
+
+    The previous velocity is taken again at reset (after the simulation reset), so a new episode's first step is
+    differenced against its own initial velocity, not the last one of the previous episode.
+    """
+
+    def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
+        self._index = joint_index(tuple(cfg.params.get("joint_names", LEG_JOINTS)), env.device)
+        self._previous = env.sim.data.joint_vel[:, self._index].clone()
+        self._env = env
+
+    def __call__(self, env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = LEG_JOINTS) -> torch.Tensor:
+        velocity = env.sim.data.joint_vel[:, self._index]
+        acceleration = (velocity - self._previous) / env.step_dt
+        self._previous.copy_(velocity)
+        return (acceleration**2).sum(dim=1)
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        self._previous[env_ids] = self._env.sim.data.joint_vel[env_ids][:, self._index]
+
+
+class FeetAirTime:
+    """max(1 - s sum_i c_i (t_i - t*)^2 / max(sum_i c_i, 1), 0).
+
+    c_i = 1 when foot i touches down in this step and t_i is the duration of the swing it just ended (legged_gym's
+    ``feet_air_time`` convention). A step without touchdown scores 1: the term only judges swing durations.
+    """
+
+    def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
+        self.timers = FootTimers.of(env, cfg.params["threshold"])
+
+    def __call__(self, env: ManagerBasedRlEnv, threshold: float, target: float, scale: float) -> torch.Tensor:
+        self.timers.update()
+        touchdown = self.timers.touchdown.float()
+        error = (touchdown * (self.timers.last_air_time - target) ** 2).sum(dim=1)
+        return (1.0 - scale * error / touchdown.sum(dim=1).clamp(min=1.0)).clamp(min=0.0)
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        self.timers.reset(env_ids)
+
+
+class FeetGait:
+    """S(C_1) S(C_2) A(C_fr) A(C_re) A(C_L) A(C_R) on the current air times T^a and contact times T^c.
+
+    S(i, j) = exp(-(clip((T^a_i - T^a_j)^2, 0, c_m^2) + clip((T^c_i - T^c_j)^2, 0, c_m^2)) / sigma) asks a pair to
+    swing and stand together; A(i, j) swaps one foot's air and contact time, asking the pair to alternate. The product
+    is 1 for a trot with equal swing and stance durations and small for a pace, bound or pronk.
+    """
+
+    def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
+        self.timers = FootTimers.of(env, cfg.params["threshold"])
+        self._sync = torch.tensor(SYNC_PAIRS, device=env.device).T
+        self._anti = torch.tensor(ANTI_PAIRS, device=env.device).T
+        """(2, pairs) foot indices, built once on the device."""
+
+    def __call__(self, env: ManagerBasedRlEnv, threshold: float, sigma: float, max_error: float) -> torch.Tensor:
+        self.timers.update()
+        air, contact = self.timers.air_time, self.timers.contact_time
+        cap = max_error**2
+        (si, sj), (ai, aj) = self._sync, self._anti
+        sync = ((air[:, si] - air[:, sj]) ** 2).clamp(max=cap) + ((contact[:, si] - contact[:, sj]) ** 2).clamp(max=cap)
+        anti = ((air[:, ai] - contact[:, aj]) ** 2).clamp(max=cap) + ((contact[:, ai] - air[:, aj]) ** 2).clamp(max=cap)
+        return torch.exp(-torch.cat((sync, anti), dim=1) / sigma).prod(dim=1)
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        self.timers.reset(env_ids)
