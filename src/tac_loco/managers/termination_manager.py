@@ -73,7 +73,8 @@ class TerminationManager:
         return self.dones
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Counts of resetting envs per term as ``Episode_Termination/<name>``; non-finite env ids as well."""
+        """Counts of resetting envs per term as ``Episode_Termination/<name>``, non-finite env ids, and the episode
+        metrics a class term's ``reset`` returns, as ``Metrics/<name>/<key>``."""
         dones = self.term_dones[env_ids]
         counts = dones.sum(dim=0)
         log = {f"Episode_Termination/{name}": counts[index] for index, name in enumerate(self.term_names)}
@@ -81,5 +82,6 @@ class TerminationManager:
         if nonfinite_ids.numel() > 0:
             log["Sim/nonfinite_env_ids"] = nonfinite_ids
         for term in self._terms:
-            term.reset(env_ids)
+            for key, value in (term.reset(env_ids) or {}).items():
+                log[f"Metrics/{term.name}/{key}"] = value
         return log

@@ -1,8 +1,10 @@
 """Net contact force per (env, slot) from MuJoCo Warp's solved contacts, in one graph-capturable launch.
 
-A slot is a set of geoms (left pad, right pad, each foot, the trunk). The kernel walks every active contact, decodes
-its world-frame force with mujoco_warp's ``contact_force_fn`` and adds it to the slot of each geom it touches, with
-the sign that makes the result the force *on* that slot's body.
+A slot is a set of geoms (left pad, right pad, each foot, the trunk) and the counterpart it is measured against (the
+object for the pads, the ground for the rest), so an object knocking against the arm does not read as the robot
+falling. The kernel walks every active contact, decodes its world-frame force with mujoco_warp's
+``contact_force_fn`` and adds it to the slot of each geom it touches, with the sign that makes the result the force
+*on* that slot's body.
 """
 
 from __future__ import annotations
@@ -13,6 +15,9 @@ from mujoco_warp._src.types import vec5
 
 CONTACT_SLOTS = ("left_pad", "right_pad", "FL_foot", "FR_foot", "RL_foot", "RR_foot", "trunk")
 """Slot order of ``SimData.contact_force``; pads first, then feet in ``FOOT_GEOMS`` order, then trunk and arm."""
+GROUND, OBJECT = 0, 1
+"""Geom classes a slot can be measured against."""
+SLOT_COUNTERPART = (OBJECT, OBJECT, GROUND, GROUND, GROUND, GROUND, GROUND)
 
 
 @wp.kernel
@@ -29,6 +34,8 @@ def accumulate_contact_forces(
     njmax: int,
     nacon: wp.array[int],
     slot_of_geom: wp.array[int],
+    class_of_geom: wp.array[int],
+    slot_counterpart: wp.array[int],
     out_force: wp.array3d[float],
 ):
     contact_id = wp.tid()
@@ -37,6 +44,10 @@ def accumulate_contact_forces(
     geoms = contact_geom[contact_id]
     slot1 = slot_of_geom[geoms[0]]
     slot2 = slot_of_geom[geoms[1]]
+    if slot1 >= 0 and class_of_geom[geoms[1]] != slot_counterpart[slot1]:
+        slot1 = -1
+    if slot2 >= 0 and class_of_geom[geoms[0]] != slot_counterpart[slot2]:
+        slot2 = -1
     if slot1 < 0 and slot2 < 0:
         return
     world = contact_worldid[contact_id]
@@ -54,7 +65,9 @@ def accumulate_contact_forces(
             wp.atomic_add(out_force, world, slot2, k, force[k])
 
 
-def launch_contact_forces(solver, slot_of_geom: wp.array, out_force: wp.array) -> None:
+def launch_contact_forces(
+    solver, slot_of_geom: wp.array, class_of_geom: wp.array, slot_counterpart: wp.array, out_force: wp.array
+) -> None:
     """Zero ``out_force`` (N, slots, 3) and fill it from the solver's current contacts."""
     model, data = solver.mjw_model, solver.mjw_data
     out_force.zero_()
@@ -64,7 +77,7 @@ def launch_contact_forces(solver, slot_of_geom: wp.array, out_force: wp.array) -
         inputs=[
             model.opt.cone, data.contact.frame, data.contact.friction, data.contact.dim, data.contact.efc_address,
             data.contact.adhesion, data.contact.geom, data.contact.worldid, data.efc.force, data.njmax, data.nacon,
-            slot_of_geom, out_force,
+            slot_of_geom, class_of_geom, slot_counterpart, out_force,
         ],  # fmt: skip
         device=out_force.device,
     )

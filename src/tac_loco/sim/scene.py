@@ -34,8 +34,9 @@ class PhysicsCfg:
     warn_on_iteration_limits: bool = False
     """Print mujoco_warp's warnings when a step hits the solver or line-search iteration cap. Off by default: the
     caps are a deliberate speed trade-off. Capacity overflows (contacts, constraints) are always reported."""
-    max_joint_speed: float = 200.0
-    """A joint velocity above this (rad/s or m/s) marks the env's state as exploded."""
+    max_joint_speed: float = 1000.0
+    """A joint velocity above this (rad/s or m/s) marks the env's state as exploded. A released 50 g object can
+    legitimately spin at a few hundred rad/s, so the bound sits well above that and far below a diverged solve."""
 
 
 @dataclass

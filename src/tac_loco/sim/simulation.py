@@ -17,7 +17,7 @@ import warp as wp
 
 import newton
 from tac_loco.robots import go2_wx250s
-from tac_loco.sim.contact_forces import CONTACT_SLOTS, launch_contact_forces
+from tac_loco.sim.contact_forces import CONTACT_SLOTS, GROUND, OBJECT, SLOT_COUNTERPART, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
 from tac_loco.sim.tactile_bridge import TactileBridge
 from tac_loco.utils.math import quat_apply, quat_mul
@@ -167,6 +167,16 @@ class Simulation:
         missing = set(range(6)) - set(slots.tolist())
         if missing:
             raise RuntimeError(f"contact slots {[CONTACT_SLOTS[i] for i in sorted(missing)]} have no MuJoCo geom")
+        shape_body = self.model.shape_body.numpy()
+        ground_shape = self.model.shape_count - 1
+        classes = np.full(len(geom_to_shape), -1, dtype=np.int32)
+        for geom, shape in enumerate(geom_to_shape):
+            if shape == ground_shape:
+                classes[geom] = GROUND
+            elif 0 <= shape < shapes_per_env and shape_body[shape] == self.object_body:
+                classes[geom] = OBJECT
+        self._class_of_geom = wp.array(classes, dtype=int, device=self.device)
+        self._slot_counterpart = wp.array(SLOT_COUNTERPART, dtype=int, device=self.device)
         return wp.array(slots, dtype=int, device=self.device)
 
     def _init_views(self) -> None:
@@ -254,7 +264,9 @@ class Simulation:
         if self.decimation % 2 == 1:
             self._next_state.assign(self.state)
             self.state, self._next_state = self._next_state, self.state
-        launch_contact_forces(self.solver, self._slot_of_geom, self._contact_force)
+        launch_contact_forces(
+            self.solver, self._slot_of_geom, self._class_of_geom, self._slot_counterpart, self._contact_force
+        )
 
     def step(self) -> None:
         """Advance one control step (``decimation`` physics substeps)."""

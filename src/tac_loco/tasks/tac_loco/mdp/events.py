@@ -6,8 +6,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
-from tac_loco.managers import joint_index
-from tac_loco.robots.go2_wx250s import ARM_JOINTS
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, ARM_JOINTS
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -40,10 +39,12 @@ def reset_arm_configuration(
     if unknown:
         raise ValueError(f"offset_range names unknown arm joints {sorted(unknown)}; allowed: {list(ARM_JOINTS)}")
     sim = env.sim
-    joint_pos = sim.initial_joint_pos.expand(len(env_ids), -1).clone()
-    for name, value_range in offset_range.items():
-        column = int(joint_index((name,), env.device)[0])
-        joint_pos[:, column] += _uniform(value_range, len(env_ids), env.device)
+    low = torch.zeros(len(ACTUATED_JOINTS), device=env.device)
+    high = torch.zeros_like(low)
+    for name, (lo, hi) in offset_range.items():
+        low[ACTUATED_JOINTS.index(name)], high[ACTUATED_JOINTS.index(name)] = lo, hi
+    offsets = low + (high - low) * torch.rand(len(env_ids), len(ACTUATED_JOINTS), device=env.device)
+    joint_pos = sim.initial_joint_pos + offsets
     lower, upper = sim.joint_limits.unbind(-1)
     return {"joint_pos": joint_pos.clamp(lower, upper)}
 

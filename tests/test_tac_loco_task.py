@@ -1,0 +1,71 @@
+"""The TAC-LOCO task end to end on CPU: variants build and step, dims match the paper, a pull beyond the grasp's
+friction makes the object slip out and the metrics record it."""
+
+import gymnasium
+import pytest
+import torch
+
+import tac_loco.tasks  # noqa: F401  (registers the ids)
+from tac_loco.envs import ManagerBasedRlEnv
+from tac_loco.tasks.tac_loco import TASK_IDS, TacLocoTaskCfg, tac_loco_env_cfg
+from tac_loco.utils.math import quat_apply
+
+
+@pytest.mark.parametrize("variant", sorted(TASK_IDS))
+def test_variant_builds_and_steps_100_times(variant):
+    env = gymnasium.make(TASK_IDS[variant], num_envs=2, device="cpu").unwrapped
+    obs = env.get_observations()
+    for _ in range(100):
+        obs, reward, dones, extras = env.step(torch.rand(2, env.num_actions) * 2.0 - 1.0)
+        assert torch.isfinite(reward).all()
+    assert all(torch.isfinite(obs[group]).all() for group in obs.keys())
+    assert extras["reward_groups"].shape == (2, 2)
+    assert env.num_actions == (18 if variant == "fixed_gripper" else 19)
+    assert ("tactile" in obs.keys()) == (variant not in ("proprio", "fixed_gripper"))
+
+
+def test_observation_and_action_dims_match_the_paper():
+    env = gymnasium.make(TASK_IDS["tactile"], num_envs=2, device="cpu").unwrapped
+    obs = env.get_observations()
+    assert obs["policy"].shape == (2, 63 + 5)
+    assert obs["tactile"].shape == (2, 768)
+    assert obs["privileged"].shape == (2, 116)
+    assert env.num_actions == 19
+
+
+def pull(env: ManagerBasedRlEnv):
+    for terms in env.event_manager.terms_by_mode.values():
+        for term in terms:
+            if term.name == "object_pull":
+                return term.instance
+    raise AssertionError("no object_pull event")
+
+
+def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
+    task = TacLocoTaskCfg(num_envs=4, trajectory_duration=(3.0, 3.0), pull_threshold=(100.0, 100.0))
+    env = ManagerBasedRlEnv(tac_loco_env_cfg(task))
+    env.get_observations()
+    force = pull(env)
+    force.stiffness[:] = 0.0
+    for _ in range(25):  # let the robot settle on its legs with no pull
+        env.step(torch.zeros(4, env.num_actions))
+    force.stiffness[:] = torch.tensor([0.0, 18.0, 18.0, 18.0])
+    # Move the anchors out of the gripper's opening: 5 cm (0.9 N, held) or 0.5 m (9 N, beyond ~4 N of friction).
+    ee_quat = env.sim.data.body_pose[:, env.sim.ee_body, 3:7]
+    out_of_gripper = quat_apply(ee_quat, torch.tensor([1.0, 0.0, 0.0]).expand(4, 3))
+    force.anchor[:] = env.sim.data.object_pose[:, :3] + out_of_gripper * torch.tensor([0.0, 0.05, 0.5, 0.5])[:, None]
+    ended = {}
+    for _ in range(130):
+        _, _, dones, extras = env.step(torch.zeros(4, env.num_actions))
+        for env_id in dones.nonzero().flatten().tolist():
+            ended.setdefault(env_id, {key: float(value) for key, value in extras["log"].items() if value.numel() == 1})
+        if {0, 1} <= set(ended):
+            break
+    lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]
+    for log in lost_early:  # out within a fraction of a second, then the 2 s grace period
+        assert log["Episode_Termination/object_lost"] >= 1 and log["Metrics/object_lost/success"] < 1.0
+    for log in held:
+        assert log["Episode_Termination/trajectory_complete"] >= 1
+        assert log["Metrics/object_lost/success"] == pytest.approx(1.0)
+        assert 0.5 < log["Metrics/object_lost/mean_grasp_force"] < 20.0
+        assert 0.015 < log["Metrics/object_lost/mean_gripper_width"] < 0.030
