@@ -58,9 +58,9 @@ def main(argv: list[str] | None = None) -> dict:
         "object_vel": (0.01 * torch.randn(n, 6, generator=gen)).to(device),
         "shape_ids": torch.full((n,), SHAPES[args.shape], dtype=torch.int32, device=device),
         "shape_params": torch.tensor(params, dtype=torch.float32).repeat(n, 1).to(device),
-        "mesh_ids": torch.full((n,), mesh.id if mesh else 0, dtype=torch.int64, device=device),
+        "mesh_ids": torch.zeros(n, dtype=torch.int32, device=device),
     }
-    sensor = TactileSensor(TactileSensorCfg(), n, device)
+    sensor = TactileSensor(TactileSensorCfg(), n, device, meshes=[mesh] if mesh else [])
     sensor.randomize(generator=torch.Generator(device).manual_seed(0))
     sensor.update(**inputs)  # compiles the kernel
     wp.synchronize_device(args.device)

@@ -9,7 +9,10 @@ import trimesh
 import warp as wp
 
 from tac_loco.robots.go2_wx250s import TAXEL_PITCH
+from tac_loco.sim.objects import strawberry_mesh
 from tac_loco.tactile import TactileSensor, TactileSensorCfg, compute_taxel_forces, planar_grid
+from tac_loco.tactile.kernels import MeshGrid, mesh_grid_sdf
+from tac_loco.tactile.sensor import build_mesh_grids
 
 PADS = np.array([[0, 0, 0, 0, 0, 0, 1]] * 2, dtype=np.float32)
 """Both sensor frames at the world origin: the pad face is the plane z = 0 and objects press from above."""
@@ -163,6 +166,52 @@ def test_mesh_path_matches_the_analytic_cylinder(scale, quat):
     meshed = compute_taxel_forces(PADS, obj, "mesh", scale, mesh=mesh, kd=0.0)
     assert np.count_nonzero(analytic) > 50
     assert np.abs(meshed - analytic).max() < 0.05e-3
+
+
+@wp.kernel
+def _grid_vs_mesh_query(
+    mesh: wp.uint64,
+    grids: wp.array[MeshGrid],
+    samples: wp.array[wp.vec4],
+    points: wp.array[wp.vec3],
+    grid_sdf: wp.array[wp.vec4],
+    mesh_sdf: wp.array[wp.vec4],
+):
+    t = wp.tid()
+    p = points[t]
+    grid_sdf[t] = mesh_grid_sdf(samples, grids[0], p)
+    query = wp.mesh_query_point_sign_normal(mesh, p, 1.0)
+    v = p - wp.mesh_eval_position(mesh, query.face, query.u, query.v)
+    g = query.sign * wp.normalize(v)
+    mesh_sdf[t] = wp.vec4(query.sign * wp.length(v), g[0], g[1], g[2])
+
+
+@pytest.mark.parametrize("name", ["strawberry", "cylinder"])
+def test_mesh_grid_matches_the_mesh_query(name):
+    """Within 3 mm of the surface (every reachable offset) the grid's phi is within 0.05 mm of the BVH query's and
+    99% of normals within 5 degrees (the rest lie on the creases of edges, where the normal jumps); outside the
+    padded box it reads far."""
+    if name == "strawberry":
+        vertices, faces = strawberry_mesh()
+        mesh = wp.Mesh(points=wp.array(vertices, dtype=wp.vec3), indices=wp.array(faces.ravel(), dtype=wp.int32))
+    else:
+        mesh = cylinder_mesh(0.015, 0.04)
+    cfg = TactileSensorCfg()
+    grids, samples = build_mesh_grids([mesh], cfg.mesh_voxel_size, cfg.mesh_padding, wp.get_device("cpu"))
+    lo, hi = mesh.points.numpy().min(axis=0), mesh.points.numpy().max(axis=0)
+    points = np.random.default_rng(0).uniform(lo - 4e-3, hi + 4e-3, (50_000, 3)).astype(np.float32)
+    points[0] = hi + 2 * cfg.mesh_padding  # outside the grid's box
+    grid_sdf, mesh_sdf = wp.zeros(len(points), dtype=wp.vec4), wp.zeros(len(points), dtype=wp.vec4)
+    wp.launch(_grid_vs_mesh_query, len(points), [mesh.id, grids, samples, wp.array(points, dtype=wp.vec3)],
+              outputs=[grid_sdf, mesh_sdf])  # fmt: skip
+    grid_sdf, mesh_sdf = grid_sdf.numpy(), mesh_sdf.numpy()
+    assert grid_sdf[0, 0] > 1.0
+    band = np.abs(mesh_sdf[:, 0]) < 3e-3
+    band[0] = False
+    assert band.sum() > 10_000
+    assert np.abs(grid_sdf[band, 0] - mesh_sdf[band, 0]).max() < 0.05e-3
+    cosines = np.sum(grid_sdf[band, 1:] * mesh_sdf[band, 1:], axis=1)
+    assert np.mean(cosines > np.cos(np.radians(5.0))) > 0.99
 
 
 def test_mixed_shape_batch():

@@ -59,7 +59,12 @@ class TactileBridge:
 
     def __init__(self, sim, cfg: TactileSensorCfg, object_cfg: ObjectCfg) -> None:
         n, device = sim.num_envs, sim.device
-        self.sensor = TactileSensor(cfg, n, device)
+        meshes = []
+        if object_cfg.shape == "mesh":
+            vertices, faces = strawberry_mesh(object_cfg.size[0])
+            meshes.append(wp.Mesh(points=wp.array(vertices, dtype=wp.vec3, device=device),
+                                  indices=wp.array(faces.ravel(), dtype=wp.int32, device=device)))  # fmt: skip
+        self.sensor = TactileSensor(cfg, n, device, meshes=meshes)
         self.substeps_per_update = self.sensor.decimation(sim.physics_dt)
         if sim.decimation % self.substeps_per_update != 0:
             raise ValueError(
@@ -78,15 +83,7 @@ class TactileBridge:
         self._site_offsets = wp.array([wp.transform(*transforms[s]) for s in sites], dtype=wp.transform, device=device)
         self.shape_ids = torch.full((n,), shape_id(object_cfg.shape), dtype=torch.int32, device=device)
         self.shape_params = torch.tensor([_sdf_params(object_cfg)], device=device).repeat(n, 1)
-        self._mesh = None
-        self.mesh_ids = None
-        if object_cfg.shape == "mesh":
-            vertices, faces = strawberry_mesh(object_cfg.size[0])
-            self._mesh = wp.Mesh(
-                points=wp.array(vertices, dtype=wp.vec3, device=device),
-                indices=wp.array(faces.ravel(), dtype=wp.int32, device=device),
-            )
-            self.mesh_ids = torch.full((n,), int(self._mesh.id), dtype=torch.int64, device=device)
+        self.mesh_ids = torch.zeros(n, dtype=torch.int32, device=device) if meshes else None
         self._pad_shapes = torch.tensor(
             [[i for i, name in enumerate(labels) if name == pad] for pad in go2_wx250s.PAD_GEOMS], device=device
         ).T  # (N, 2): shape indices of each env's two pads

@@ -3,7 +3,8 @@
 Shape ids are Newton's ``GeoType`` values and shape parameters follow Newton's ``shape_scale`` convention, so a
 Newton object shape can be passed through unchanged. Axial shapes (cylinder, capsule) run along the object's local z,
 as Newton's do. The analytic SDFs return value and outward gradient together (Newton's public helpers give only the
-value).
+value). Meshes are sampled from a signed-distance grid built once per mesh (``mesh_grid_samples``): eight reads per
+taxel instead of a BVH closest-point query, which dominated the update.
 """
 
 from __future__ import annotations
@@ -81,28 +82,102 @@ def _sdf_cylinder(p: wp.vec3, radius: float, half_height: float):
     return wp.vec4(dz, axial[0], axial[1], axial[2])
 
 
-@wp.func
-def _sdf_mesh(mesh: wp.uint64, p: wp.vec3, scale: wp.vec3, max_dist: float):
-    """Signed distance to a mesh stored unscaled and drawn with per-axis ``scale``.
+@wp.struct
+class MeshGrid:
+    """Where one mesh's SDF samples lie in the packed sample array: nodes at ``origin + (i, j, k) * voxel``."""
 
-    The closest point is found in the unscaled mesh and the distance measured after scaling back: exact for uniform
-    scale, the usual correction for mildly non-uniform scale.
+    origin: wp.vec3
+    voxel: float
+    dims: wp.vec3i
+    start: int
+
+
+@wp.kernel
+def mesh_grid_samples(mesh: wp.uint64, grid: MeshGrid, max_dist: float, samples: wp.array[wp.vec4]):
+    """(signed distance, outward unit gradient) of the mesh at every grid node, z fastest.
+
+    ``max_dist`` must reach the surface from every node. On the surface (nodes on the bounding box often are, to
+    rounding) the direction to the closest point is noise, so the gradient is the face normal there. The sign
+    comes from ray parity: the pseudo-normal test of ``mesh_query_point_sign_normal`` misclassifies points
+    equidistant from many faces, e.g. nodes on the axis of a tessellated cylinder, which a regular grid hits.
     """
-    s_min = wp.min(scale[0], wp.min(scale[1], scale[2]))
-    query = wp.mesh_query_point_sign_normal(mesh, wp.cw_div(p, scale), max_dist / s_min)
-    if not query.result:
-        return wp.vec4(_FAR, 0.0, 0.0, 1.0)
-    sign = _signed(query.sign)
-    v = p - wp.cw_mul(wp.mesh_eval_position(mesh, query.face, query.u, query.v), scale)
-    dist = wp.length(v)
-    g = wp.normalize(wp.cw_div(wp.mesh_eval_face_normal(mesh, query.face), scale))
-    if dist > _EPS:
-        g = sign * v / dist
-    return wp.vec4(sign * dist, g[0], g[1], g[2])
+    i, j, k = wp.tid()
+    p = grid.origin + wp.vec3(float(i), float(j), float(k)) * grid.voxel
+    query = wp.mesh_query_point_sign_parity(mesh, p, max_dist, 3)
+    sample = wp.vec4(max_dist, 0.0, 0.0, 1.0)
+    if query.result:
+        sign = _signed(query.sign)
+        v = p - wp.mesh_eval_position(mesh, query.face, query.u, query.v)
+        dist = wp.length(v)
+        g = wp.mesh_eval_face_normal(mesh, query.face)
+        if dist > 1.0e-4 * grid.voxel:
+            g = sign * v / dist
+        sample = wp.vec4(sign * dist, g[0], g[1], g[2])
+    samples[grid.start + (i * grid.dims[1] + j) * grid.dims[2] + k] = sample
 
 
 @wp.func
-def object_sdf(shape: int, param: wp.vec4, mesh: wp.uint64, p: wp.vec3, max_dist: float):
+def mesh_grid_sdf(samples: wp.array[wp.vec4], grid: MeshGrid, q: wp.vec3):
+    """(signed distance, outward unit gradient) at ``q`` (mesh frame) from the grid cell around it; far outside.
+
+    Each corner's sample defines a tangent plane of the SDF. A convex SDF lies above its tangent planes and below
+    its trilinear interpolant, a concave one the other way round, so the trilinear value clamped to the corners'
+    plane values is the tightest plane where the SDF bends (exact across a convex edge's crease, where trilinear
+    would blur the jump of the normal) and the trilinear value elsewhere. The normal is that of the plane nearest
+    the result.
+    """
+    u = wp.cw_div(q - grid.origin, wp.vec3(grid.voxel))
+    nx, ny, nz = grid.dims[0], grid.dims[1], grid.dims[2]
+    if u[0] < 0.0 or u[1] < 0.0 or u[2] < 0.0:
+        return wp.vec4(_FAR, 0.0, 0.0, 1.0)
+    if u[0] > float(nx - 1) or u[1] > float(ny - 1) or u[2] > float(nz - 1):
+        return wp.vec4(_FAR, 0.0, 0.0, 1.0)
+    i = wp.min(int(u[0]), nx - 2)
+    j = wp.min(int(u[1]), ny - 2)
+    k = wp.min(int(u[2]), nz - 2)
+    frac = wp.vec3(u[0] - float(i), u[1] - float(j), u[2] - float(k))
+    base = grid.start + (i * ny + j) * nz + k
+    trilinear = float(0.0)
+    plane_min = float(_FAR)
+    plane_max = float(-_FAR)
+    planes = wp.vector(dtype=float, length=8)
+    for c in range(8):
+        corner = wp.vec3(float(c >> 2), float((c >> 1) & 1), float(c & 1))
+        s = samples[base + (c >> 2) * ny * nz + ((c >> 1) & 1) * nz + (c & 1)]
+        w = wp.vec3(1.0) - corner - frac
+        trilinear += s[0] * wp.abs(w[0] * w[1] * w[2])
+        planes[c] = s[0] + wp.dot(wp.vec3(s[1], s[2], s[3]), (frac - corner) * grid.voxel)
+        plane_min = wp.min(plane_min, planes[c])
+        plane_max = wp.max(plane_max, planes[c])
+    phi = wp.clamp(trilinear, plane_min, plane_max)
+    nearest = int(0)
+    for c in range(1, 8):
+        if wp.abs(planes[c] - phi) < wp.abs(planes[nearest] - phi):
+            nearest = c
+    s = samples[base + (nearest >> 2) * ny * nz + ((nearest >> 1) & 1) * nz + (nearest & 1)]
+    return wp.vec4(phi, s[1], s[2], s[3])
+
+
+@wp.func
+def _sdf_mesh(samples: wp.array[wp.vec4], grid: MeshGrid, p: wp.vec3, scale: wp.vec3):
+    """Signed distance to a mesh sampled unscaled on ``grid`` and drawn with per-axis ``scale``.
+
+    Locally the surface is the plane of the sampled normal n; scaling maps it to the plane with normal n / scale at
+    distance phi / |n / scale|: exact for uniform scale and for flat faces under any scale.
+    """
+    sdf = mesh_grid_sdf(samples, grid, wp.cw_div(p, scale))
+    if sdf[0] >= _FAR:
+        return sdf
+    n = wp.cw_div(wp.vec3(sdf[1], sdf[2], sdf[3]), scale)
+    n_len = wp.length(n)
+    n = n / n_len
+    return wp.vec4(sdf[0] / n_len, n[0], n[1], n[2])
+
+
+@wp.func
+def object_sdf(
+    shape: int, param: wp.vec4, mesh: int, grids: wp.array[MeshGrid], samples: wp.array[wp.vec4], p: wp.vec3
+):
     """(signed distance, outward unit gradient) of the object at ``p`` (object frame); far for unknown shapes."""
     if shape == SPHERE:
         return _sdf_sphere(p, param[0])
@@ -112,8 +187,8 @@ def object_sdf(shape: int, param: wp.vec4, mesh: wp.uint64, p: wp.vec3, max_dist
         return _sdf_capsule(p, param[0], param[1])
     if shape == CYLINDER:
         return _sdf_cylinder(p, param[0], param[1])
-    if shape == MESH and mesh != wp.uint64(0):
-        return _sdf_mesh(mesh, p, wp.vec3(param[0], param[1], param[2]), max_dist)
+    if shape == MESH and mesh >= 0 and mesh < grids.shape[0]:
+        return _sdf_mesh(samples, grids[mesh], p, wp.vec3(param[0], param[1], param[2]))
     return wp.vec4(_FAR, 0.0, 0.0, 1.0)
 
 
@@ -133,14 +208,15 @@ def taxel_forces(
     object_vel: wp.array[wp.spatial_vector],
     shape_id: wp.array[wp.int32],
     shape_param: wp.array[wp.vec4],
-    mesh_id: wp.array[wp.uint64],
+    mesh_id: wp.array[wp.int32],
+    mesh_grids: wp.array[MeshGrid],
+    mesh_samples: wp.array[wp.vec4],
     stiffness: wp.array[float],
     offset: wp.array[float],
     taxel_point: wp.array[wp.vec3],
     taxel_normal: wp.array[wp.vec3],
     kn_per_stiffness: float,
     kd: float,
-    max_dist: float,
     forces: wp.array3d[float],
 ):
     """forces[e, f, t] = max(-(n . m) (kn d + kd d_dot), 0) with d = max(offset - phi, 0) and m the pad normal."""
@@ -148,9 +224,8 @@ def taxel_forces(
     x_ws = sensor_pose[e, f]
     x_wo = object_pose[e]
     p = wp.transform_point(x_ws, taxel_point[t])
-    sdf = object_sdf(
-        shape_id[e], shape_param[e], mesh_id[e], wp.transform_point(wp.transform_inverse(x_wo), p), max_dist
-    )
+    p_obj = wp.transform_point(wp.transform_inverse(x_wo), p)
+    sdf = object_sdf(shape_id[e], shape_param[e], mesh_id[e], mesh_grids, mesh_samples, p_obj)
     depth = offset[e] - sdf[0]
     if depth <= 0.0:
         forces[e, f, t] = 0.0

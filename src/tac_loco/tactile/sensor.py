@@ -10,7 +10,7 @@ import torch
 import warp as wp
 
 from tac_loco.robots.go2_wx250s import TAXEL_GRID
-from tac_loco.tactile.kernels import BOX, CAPSULE, CYLINDER, MESH, SPHERE, taxel_forces
+from tac_loco.tactile.kernels import BOX, CAPSULE, CYLINDER, MESH, SPHERE, MeshGrid, mesh_grid_samples, taxel_forces
 from tac_loco.tactile.layout import NUM_TAXELS, TaxelLayout, flat_layout
 
 NUM_FINGERS = 2
@@ -46,9 +46,12 @@ class TactileSensorCfg:
     """Gaussian noise added to normalised readings (normalised units)."""
     dropout_prob: float = 0.0
     """Probability that a taxel reads zero in a normalised frame."""
-    mesh_max_dist: float = 0.01
-    """Mesh SDF query radius (m): taxels deeper than this inside a mesh object read zero. It bounds the query's cost;
-    1 cm exceeds any reachable depth (6 mm pad plus a 3 mm offset)."""
+    mesh_voxel_size: float = 0.5e-3
+    """Spacing (m, mesh frame) of the signed-distance grid sampled for mesh objects; see docs/tactile.md for its
+    error."""
+    mesh_padding: float = 5.0e-3
+    """Margin (m, mesh frame) of the grid around the mesh's bounding box; taxels outside read no contact, so it must
+    exceed every offset."""
 
     def __post_init__(self) -> None:
         for name in ("stiffness_range", "offset_range"):
@@ -57,9 +60,12 @@ class TactileSensorCfg:
                 raise ValueError(f"{name} must be (low, high) with 0 <= low <= high, got {(lo, hi)}")
         if not 0.0 <= self.dropout_prob <= 1.0:
             raise ValueError(f"dropout_prob must lie in [0, 1], got {self.dropout_prob}")
-        for name in ("update_period", "f_ref", "tau", "reference_stiffness", "mesh_max_dist"):
+        for name in ("update_period", "f_ref", "tau", "reference_stiffness", "mesh_voxel_size"):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        reach = max(self.offset, self.offset_range[1])
+        if self.mesh_padding <= reach:
+            raise ValueError(f"mesh_padding must exceed the largest offset {reach}, got {self.mesh_padding}")
 
 
 def _check(name: str, t: torch.Tensor, shape: tuple[int, ...], dtype: torch.dtype, device: torch.device) -> None:
@@ -73,11 +79,18 @@ class TactileSensor:
 
     ``update`` allocates nothing on the device and launches one kernel, so it can be captured in a CUDA graph when
     the same input tensors are passed on every call. ``stiffness`` and ``offset`` are per-env tensors, written in
-    place by ``randomize``; the simulation reads ``stiffness`` to set the pad's contact stiffness.
+    place by ``randomize``; the simulation reads ``stiffness`` to set the pad's contact stiffness. Mesh objects are
+    given at construction (``meshes``, on ``device``, unscaled, in the object frame); their signed-distance grids are
+    built then, and ``update``'s ``mesh_ids`` index this list.
     """
 
     def __init__(
-        self, cfg: TactileSensorCfg, num_envs: int, device: str | torch.device, layout: TaxelLayout | None = None
+        self,
+        cfg: TactileSensorCfg,
+        num_envs: int,
+        device: str | torch.device,
+        layout: TaxelLayout | None = None,
+        meshes: Sequence[wp.Mesh] = (),
     ) -> None:
         self.cfg = cfg
         self.num_envs = num_envs
@@ -92,7 +105,9 @@ class TactileSensor:
         """Pad contact stiffness per env; the taxel stiffness is kn * stiffness / reference_stiffness."""
         self.offset = torch.full((num_envs,), cfg.offset, device=self.device)
         """Penetration allowance per env (m): a taxel reads contact once the object is this close."""
-        self._no_mesh = torch.zeros(num_envs, dtype=torch.int64, device=self.device)
+        self._no_mesh = torch.full((num_envs,), -1, dtype=torch.int32, device=self.device)
+        self._mesh_grids, self._mesh_samples = build_mesh_grids(meshes, cfg.mesh_voxel_size, cfg.mesh_padding,
+                                                               self._wp_device)  # fmt: skip
         self._forces_wp = wp.from_torch(self.forces.view(num_envs, NUM_FINGERS, NUM_TAXELS))
 
     def decimation(self, physics_dt: float) -> int:
@@ -125,7 +140,8 @@ class TactileSensor:
             shape_ids: (N,) int32 ids from ``SHAPES`` (Newton ``GeoType`` values), so a batch can mix shapes.
             shape_params: (N, 4) float32: sphere (r), box (hx, hy, hz), capsule and cylinder (r, half height),
                 mesh (sx, sy, sz) scale; unused entries are ignored.
-            mesh_ids: (N,) int64 ``wp.Mesh.id`` per env, needed where the shape is a mesh (envs with id 0 read zero).
+            mesh_ids: (N,) int32 index into the constructor's ``meshes`` per env, needed where the shape is a mesh
+                (envs with an index out of range, e.g. -1, read zero).
         """
         n, dev = self.num_envs, self.device
         _check("sensor_poses", sensor_poses, (n, NUM_FINGERS, 7), torch.float32, dev)
@@ -136,7 +152,7 @@ class TactileSensor:
         _check("shape_params", shape_params, (n, 4), torch.float32, dev)
         if mesh_ids is None:
             mesh_ids = self._no_mesh
-        _check("mesh_ids", mesh_ids, (n,), torch.int64, dev)
+        _check("mesh_ids", mesh_ids, (n,), torch.int32, dev)
         inputs = [
             wp.from_torch(sensor_poses, dtype=wp.transform),
             wp.from_torch(sensor_vels, dtype=wp.spatial_vector),
@@ -144,14 +160,15 @@ class TactileSensor:
             wp.from_torch(object_vel, dtype=wp.spatial_vector),
             wp.from_torch(shape_ids),
             wp.from_torch(shape_params, dtype=wp.vec4),
-            wp.from_torch(mesh_ids, dtype=wp.uint64),
+            wp.from_torch(mesh_ids),
+            self._mesh_grids,
+            self._mesh_samples,
             wp.from_torch(self.stiffness),
             wp.from_torch(self.offset),
             self._taxel_points,
             self._taxel_normals,
             self.cfg.kn / self.cfg.reference_stiffness,
             self.cfg.kd,
-            self.cfg.mesh_max_dist,
         ]
         wp.launch(
             taxel_forces,
@@ -188,6 +205,33 @@ class TactileSensor:
             buffer[ids] = lo + (hi - lo) * u
 
 
+def build_mesh_grids(
+    meshes: Sequence[wp.Mesh], voxel_size: float, padding: float, device: wp.context.Device
+) -> tuple[wp.array, wp.array]:
+    """Sample each mesh's signed distance and gradient on a grid over its bounding box plus ``padding``, packed
+    into one array.
+
+    Returns the per-mesh ``MeshGrid`` descriptors and the samples they index; built once, so updates only read them.
+    """
+    grids, start = [], 0
+    for k, mesh in enumerate(meshes):
+        if mesh.device != device:
+            raise ValueError(f"meshes[{k}] must live on device {device}, got {mesh.device}")
+        points = mesh.points.numpy()
+        lo, hi = points.min(axis=0) - padding, points.max(axis=0) + padding
+        dims = np.ceil((hi - lo) / voxel_size).astype(int) + 1
+        grids.append(MeshGrid())
+        grids[-1].origin, grids[-1].voxel = wp.vec3(*lo), voxel_size
+        grids[-1].dims, grids[-1].start = wp.vec3i(*dims), start
+        start += int(np.prod(dims))
+    samples = wp.empty(start, dtype=wp.vec4, device=device)
+    for mesh, grid in zip(meshes, grids):
+        diagonal = float(np.linalg.norm(np.array(grid.dims) * voxel_size))
+        wp.launch(mesh_grid_samples, dim=tuple(grid.dims), inputs=[mesh.id, grid, diagonal], outputs=[samples],
+                  device=device)  # fmt: skip
+    return wp.array(grids, dtype=MeshGrid, device=device), samples
+
+
 def shape_id(name: str) -> int:
     """The id of a shape name in ``SHAPES``."""
     if name not in SHAPES:
@@ -220,7 +264,8 @@ def compute_taxel_forces(
         shape: a name from ``SHAPES``, or one per env.
         shape_params: see ``TactileSensor.update``; (4,) or (N, 4), shorter rows are zero-padded.
         sensor_vels, object_vel: (2, 6) / (6,) or batched; zero if None.
-        mesh: the object mesh (on ``device``) for shape "mesh", vertices in the object frame, unscaled.
+        mesh: the object mesh (on ``device``) for shape "mesh", vertices in the object frame, unscaled; its
+            signed-distance grid is built on every call.
         kn, kd: taxel stiffness and damping; offset: penetration allowance (m).
         layout: taxel layout, default the flat pad.
 
@@ -246,7 +291,8 @@ def compute_taxel_forces(
     sensor_vels = torch.zeros(NUM_FINGERS, 6) if sensor_vels is None else sensor_vels
     object_vel = torch.zeros(6) if object_vel is None else object_vel
 
-    sensor = TactileSensor(TactileSensorCfg(kn=kn, kd=kd, offset=offset), n, device, layout)
+    cfg = TactileSensorCfg(kn=kn, kd=kd, offset=offset)
+    sensor = TactileSensor(cfg, n, device, layout, meshes=() if mesh is None else (mesh,))
     forces = sensor.update(
         _broadcast(poses, "sensor_poses", (NUM_FINGERS, 7), n),
         _broadcast(_float_tensor(sensor_vels, device), "sensor_vels", (NUM_FINGERS, 6), n),
@@ -254,7 +300,7 @@ def compute_taxel_forces(
         _broadcast(_float_tensor(object_vel, device), "object_vel", (6,), n),
         ids,
         _broadcast(params, "shape_params", (4,), n),
-        torch.full((n,), 0 if mesh is None else mesh.id, dtype=torch.int64, device=device),
+        torch.full((n,), -1 if mesh is None else 0, dtype=torch.int32, device=device),
     )
     forces = forces if batched else forces[0]
     return forces.cpu().numpy() if as_numpy else forces
