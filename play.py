@@ -43,7 +43,7 @@ def make_policy(name: str, env) -> Callable[[object], torch.Tensor]:
 
 
 def play(cfg: DictConfig) -> Path | None:
-    from tac_loco.viz.rerun_logger import RerunLogger, open_recording
+    from tac_loco.viz.rerun_logger import RerunLogger, close_recording, open_recording
 
     check_policy(str(cfg.play.policy))
     open_recording(cfg.play.rrd, spawn=bool(cfg.play.spawn))
@@ -69,6 +69,7 @@ def play(cfg: DictConfig) -> Path | None:
                 print(f"play: step {step}/{steps}", file=sys.stderr, flush=True)
     if usd is not None:
         usd.save()
+    close_recording()
     print(f"play: {steps} steps of {cfg.task.name} with policy {cfg.play.policy}" +
           (f", recording in {cfg.play.rrd}" if cfg.play.rrd else ""), flush=True)  # fmt: skip
     return Path(cfg.play.rrd) if cfg.play.rrd else None

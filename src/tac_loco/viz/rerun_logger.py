@@ -52,6 +52,11 @@ def open_recording(rrd_path: str | None, spawn: bool, application: str = "tac_lo
     rr.save(str(path))
 
 
+def close_recording() -> None:
+    """Flush and close the recording's sinks, so a .rrd file is complete (footer written) before returning."""
+    rr.disconnect()
+
+
 def _writable(directory: Path) -> bool:
     probe = directory / ".tac_loco_write_probe"
     try:
