@@ -1,0 +1,282 @@
+"""PPO with a locomotion and a manipulation reward stream, advantage mixing and Regularized Online Adaptation.
+
+Two streams (Fu et al. 2022, used by the TAC-LOCO paper): rewards, values, GAE and advantages are kept per reward
+group ("loco", "manip"), and each action head gets its own clipped ratio weighted by a mixed advantage,
+    legs:  A_loco + beta * A_manip,        arm + gripper:  A_manip + beta * A_loco,
+with beta rising linearly over ``beta_steps`` updates. rsl_rl's ``update()`` gets no iteration number, so this class
+counts its own updates (saved in checkpoints) for beta and for the adaptation schedule.
+
+Regularized Online Adaptation as in Deep Whole-Body Control's reference code: every ``adaptation_interval``-th
+iteration (0, 20, 40, ...) collects its rollout with the history latent and only trains the history encoder toward
+the detached privileged latent; the other iterations collect with the privileged latent and add
+``roa_coef * ||z_priv - sg(z_hist)||`` to the PPO loss, ``roa_coef`` ramping linearly per ``roa_coef_schedule``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from rsl_rl.algorithms import PPO
+from rsl_rl.env import VecEnv
+from rsl_rl.storage import RolloutStorage
+from rsl_rl.utils import reduce_gradients_in_buckets, resolve_class, resolve_obs_groups
+from tensordict import TensorDict
+from torch import nn
+
+from tac_loco.rl.models import TacLocoActor, TwoHeadCritic
+from tac_loco.rl.storage import GroupRolloutStorage
+
+
+def linear_ramp(step: int, start: float, end: float, delay: int, duration: int) -> float:
+    """``start`` until ``delay``, then linear to ``end`` over ``duration`` steps, then ``end``."""
+    progress = min(max(step - delay, 0) / duration, 1.0) if duration > 0 else float(step >= delay)
+    return start + (end - start) * progress
+
+
+def mixed_advantages(advantages: torch.Tensor, beta: float) -> torch.Tensor:
+    """(B, 2) advantages (loco, manip) -> (B, 2) head weights (legs, arm): each head's own group plus beta x the other."""
+    return advantages + beta * advantages.flip(-1)
+
+
+def mixed_surrogate(
+    log_prob: torch.Tensor, old_log_prob: torch.Tensor, advantages: torch.Tensor, beta: float, clip: float
+) -> torch.Tensor:
+    """Clipped PPO surrogate loss summed over the two heads, each with its own ratio and mixed advantage.
+
+    ``log_prob`` and ``old_log_prob`` are (B, 2) per-head log-probabilities (legs, arm); ``advantages`` (B, 2) is
+    (A_loco, A_manip). The sum of the heads' terms is the paper's objective J with PPO's clipping per head.
+    """
+    weights = mixed_advantages(advantages, beta)
+    ratio = torch.exp(log_prob - old_log_prob)
+    surrogate = -weights * ratio
+    surrogate_clipped = -weights * ratio.clamp(1.0 - clip, 1.0 + clip)
+    return torch.max(surrogate, surrogate_clipped).mean(dim=0).sum()
+
+
+class TwoStreamPPO(PPO):
+    """PPO on ``TacLocoActor`` / ``TwoHeadCritic`` with per-group GAE, advantage mixing and ROA."""
+
+    actor: TacLocoActor
+    critic: TwoHeadCritic
+    storage: GroupRolloutStorage
+
+    def __init__(
+        self,
+        actor: TacLocoActor,
+        critic: TwoHeadCritic,
+        storage: GroupRolloutStorage,
+        reward_groups: Sequence[str] = ("loco", "manip"),
+        beta_start: float = 0.0,
+        beta_end: float = 1.0,
+        beta_steps: int = 9000,
+        adaptation_interval: int = 20,
+        roa_coef_schedule: Sequence[float] = (0.0, 0.1, 3000, 7000),
+        **ppo_kwargs,
+    ) -> None:
+        """``roa_coef_schedule`` is (start, end, delay, duration) in updates; ``adaptation_interval`` 0 disables the
+        adaptation iterations (the history encoder is then never trained)."""
+        super().__init__(actor, critic, storage, **ppo_kwargs)
+        if self.rnd or self.symmetry or self.use_mixed_precision:
+            raise ValueError("TwoStreamPPO supports neither RND, symmetry augmentation nor mixed precision")
+        if len(reward_groups) != 2:
+            raise ValueError(f"Advantage mixing needs exactly two reward groups, got {tuple(reward_groups)}")
+        self.reward_groups = tuple(reward_groups)
+        self.beta_start, self.beta_end, self.beta_steps = beta_start, beta_end, beta_steps
+        self.adaptation_interval = adaptation_interval
+        self.roa_coef_schedule = tuple(roa_coef_schedule)
+        self.history_optimizer = torch.optim.Adam(self._raw_actor.history_encoder.parameters(), lr=self.learning_rate)
+        self.num_updates = 0
+        """Completed ``update()`` calls: the clock of beta, the ROA coefficient and the adaptation iterations."""
+
+    @property
+    def beta(self) -> float:
+        return linear_ramp(self.num_updates, self.beta_start, self.beta_end, 0, self.beta_steps)
+
+    @property
+    def roa_coef(self) -> float:
+        start, end, delay, duration = self.roa_coef_schedule
+        return linear_ramp(self.num_updates, start, end, int(delay), int(duration))
+
+    @property
+    def is_adaptation_iteration(self) -> bool:
+        return self.adaptation_interval > 0 and self.num_updates % self.adaptation_interval == 0
+
+    def act(self, obs: TensorDict) -> torch.Tensor:
+        self._raw_actor.use_privileged_latent = not self.is_adaptation_iteration
+        t = self.transition
+        t.actions = self.actor(obs, stochastic_output=True).detach()
+        t.values = self.critic(obs).detach()
+        t.actions_log_prob = self._raw_actor.head_log_prob(t.actions).detach()
+        t.distribution_params = tuple(p.detach() for p in self.actor.output_distribution_params)
+        t.observations = obs
+        return t.actions
+
+    def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict) -> None:
+        """Store the per-group rewards of ``extras["reward_groups"]`` (N, 2); ``rewards`` (N,) is only logged."""
+        if "reward_groups" not in extras:
+            raise KeyError('TwoStreamPPO needs extras["reward_groups"] (num_envs, 2) from the env')
+        group_rewards = extras["reward_groups"].to(self.device).float()
+        self.transition.rewards = group_rewards.clone()
+        self.transition.dones = dones
+        if "time_outs" in extras:
+            time_outs = extras["time_outs"].to(self.device).unsqueeze(1)
+            self.transition.rewards += self.gamma * self.transition.values * time_outs
+        self.storage.add_transition(self.transition)
+        self.transition.clear()
+        # rsl_rl's logger averages every "log" (or "episode") entry over the rollout and prints keys with a "/".
+        log_key = "episode" if "episode" in extras else "log"
+        extras[log_key] = {
+            **extras.get(log_key, {}),
+            **{f"Train/step_reward_{name}": group_rewards[:, i].mean() for i, name in enumerate(self.reward_groups)},
+        }
+
+    def compute_returns(self, obs: TensorDict) -> None:
+        """GAE per reward group, then advantages normalised per group."""
+        st = self.storage
+        last_values = self.critic(obs).detach()
+        advantage = torch.zeros_like(last_values)
+        for step in reversed(range(st.num_transitions_per_env)):
+            next_values = last_values if step == st.num_transitions_per_env - 1 else st.values[step + 1]
+            not_terminal = 1.0 - st.dones[step].float()
+            delta = st.rewards[step] + not_terminal * self.gamma * next_values - st.values[step]
+            advantage = delta + not_terminal * self.gamma * self.lam * advantage
+            st.returns[step] = advantage + st.values[step]
+        st.advantages = st.returns - st.values
+        if not self.normalize_advantage_per_mini_batch:
+            st.advantages = _normalize_per_group(st.advantages.flatten(0, 1)).view_as(st.advantages)
+
+    def update(self) -> dict[str, float]:
+        """One PPO update, or a history-encoder update on adaptation iterations; advances the update counter."""
+        losses = self._update_history_encoder() if self.is_adaptation_iteration else self._update_ppo()
+        obs = self.storage.observations.flatten(0, 1)
+        self.actor.update_normalization(obs)
+        self.critic.update_normalization(obs)
+        self.storage.clear()
+        self.num_updates += 1
+        return losses
+
+    def _update_ppo(self) -> dict[str, float]:
+        beta, roa_coef = self.beta, self.roa_coef
+        self._raw_actor.use_privileged_latent = True
+        sums = dict.fromkeys(("surrogate", "value_loco", "value_manip", "entropy", "roa", "kl"), 0.0)
+        batches = self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs)
+        for batch in batches:
+            advantages = batch.advantages
+            if self.normalize_advantage_per_mini_batch:
+                advantages = _normalize_per_group(advantages)
+            self.actor(batch.observations, stochastic_output=True)
+            log_prob = self._raw_actor.head_log_prob(batch.actions)
+            values = self.critic(batch.observations)
+            entropy = self.actor.output_entropy.mean()
+            kl = self._adapt_learning_rate(batch.old_distribution_params, self.actor.output_distribution_params)
+            surrogate = mixed_surrogate(log_prob, batch.old_actions_log_prob, advantages, beta, self.clip_param)
+            value_losses = self._value_losses(values, batch)
+            with torch.no_grad():
+                history_latent = self.actor.history_latent(batch.observations)
+            roa = (self.actor.privileged_latent(batch.observations) - history_latent).norm(dim=-1).mean()
+            loss = surrogate + self.value_loss_coef * value_losses.sum() - self.entropy_coef * entropy + roa_coef * roa
+
+            self.optimizer.zero_grad()
+            loss.backward()
+            if self.is_multi_gpu:
+                self.reduce_parameters()
+            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
+            nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
+            self.optimizer.step()
+
+            values_now = (surrogate.item(), *value_losses.detach().tolist(), entropy.item(), roa.item(), kl)
+            for key, value in zip(sums, values_now, strict=True):
+                sums[key] += value
+        num = self.num_learning_epochs * self.num_mini_batches
+        means = {key: value / num for key, value in sums.items()}
+        return {**means, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
+
+    def _update_history_encoder(self) -> dict[str, float]:
+        """DWBC's adaptation step: the history latent regresses onto the detached privileged latent."""
+        total = 0.0
+        encoder = self._raw_actor.history_encoder
+        for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
+            with torch.no_grad():
+                target = self.actor.privileged_latent(batch.observations)
+            loss = (target - self.actor.history_latent(batch.observations)).norm(dim=-1).mean()
+            self.history_optimizer.zero_grad()
+            loss.backward()
+            if self.is_multi_gpu:
+                reduce_gradients_in_buckets(encoder.parameters(), self.gpu_world_size, self.grad_reduce_bucket_mb)
+            nn.utils.clip_grad_norm_(encoder.parameters(), self.max_grad_norm)
+            self.history_optimizer.step()
+            total += loss.item()
+        return {"adaptation": total / (self.num_learning_epochs * self.num_mini_batches), "beta": self.beta}
+
+    def _value_losses(self, values: torch.Tensor, batch: RolloutStorage.Batch) -> torch.Tensor:
+        """(2,) mean squared value errors per head, clipped around the rollout values like rsl_rl's PPO."""
+        if not self.use_clipped_value_loss:
+            return (batch.returns - values).pow(2).mean(dim=0)
+        clipped = batch.values + (values - batch.values).clamp(-self.clip_param, self.clip_param)
+        return torch.max((values - batch.returns).pow(2), (clipped - batch.returns).pow(2)).mean(dim=0)
+
+    def _adapt_learning_rate(self, old_params: tuple[torch.Tensor, ...], new_params: tuple[torch.Tensor, ...]) -> float:
+        """KL(old || new) over the whole action, and rsl_rl's adaptive learning-rate rule on it."""
+        with torch.inference_mode():
+            kl_mean = self.actor.get_kl_divergence(old_params, new_params).mean()
+            if self.is_multi_gpu:
+                torch.distributed.all_reduce(kl_mean, op=torch.distributed.ReduceOp.SUM)
+                kl_mean /= self.gpu_world_size
+            if self.desired_kl is None or self.schedule != "adaptive":
+                return float(kl_mean)
+            if self.gpu_global_rank == 0:
+                if kl_mean > self.desired_kl * 2.0:
+                    self.learning_rate = max(1e-5, self.learning_rate / 1.5)
+                elif 0.0 < kl_mean < self.desired_kl / 2.0:
+                    self.learning_rate = min(1e-2, self.learning_rate * 1.5)
+            if self.is_multi_gpu:
+                lr = torch.tensor(self.learning_rate, device=self.device)
+                torch.distributed.broadcast(lr, src=0)
+                self.learning_rate = lr.item()
+            for group in self.optimizer.param_groups:
+                group["lr"] = self.learning_rate
+        return float(kl_mean)
+
+    def eval_mode(self) -> None:
+        """Evaluation runs the deployable history path."""
+        super().eval_mode()
+        self._raw_actor.use_privileged_latent = False
+
+    def save(self) -> dict:
+        saved = super().save()
+        saved["history_optimizer_state_dict"] = self.history_optimizer.state_dict()
+        saved["num_updates"] = self.num_updates
+        return saved
+
+    def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
+        """Also restores the history optimizer (with "optimizer") and the update counter (with "iteration")."""
+        load_iteration = super().load(loaded_dict, load_cfg, strict)
+        if load_cfg is None or load_cfg.get("optimizer"):
+            self.history_optimizer.load_state_dict(loaded_dict["history_optimizer_state_dict"])
+        if load_iteration:
+            self.num_updates = loaded_dict["num_updates"]
+        return load_iteration
+
+    @staticmethod
+    def construct_algorithm(obs: TensorDict, env: VecEnv, cfg: dict, device: str) -> TwoStreamPPO:
+        """Like ``PPO.construct_algorithm``: a critic with one output per reward group and the group storage."""
+        alg_class, alg_cfg = resolve_class(cfg["algorithm"])
+        actor_class, actor_cfg = resolve_class(cfg["actor"])
+        critic_class, critic_cfg = resolve_class(cfg["critic"])
+        cfg["obs_groups"] = resolve_obs_groups(obs, cfg["obs_groups"], ["actor", "critic"])
+        num_groups = len(alg_cfg.get("reward_groups", ("loco", "manip")))
+        actor = actor_class(obs, cfg["obs_groups"], "actor", env.num_actions, **actor_cfg).to(device)
+        critic = critic_class(obs, cfg["obs_groups"], "critic", num_groups, **critic_cfg).to(device)
+        print(f"Actor Model: {actor}\nCritic Model: {critic}")
+        storage = GroupRolloutStorage(
+            env.num_envs, cfg["num_steps_per_env"], obs, [env.num_actions], num_groups, device
+        )
+        alg = alg_class(actor, critic, storage, device=device, **alg_cfg, multi_gpu_cfg=cfg["multi_gpu"])
+        alg.compile(cfg.get("torch_compile_mode"))
+        return alg
+
+
+def _normalize_per_group(advantages: torch.Tensor) -> torch.Tensor:
+    """Zero mean, unit std per column of a (B, G) tensor, so beta mixes groups of comparable scale."""
+    return (advantages - advantages.mean(dim=0)) / (advantages.std(dim=0) + 1e-8)
