@@ -126,3 +126,19 @@ def test_bad_term_output_fails_at_construction():
     term = ObservationTermCfg(func=lambda env: torch.ones(env.num_envs))
     with pytest.raises(TermError, match=r"observation term 'policy/flat' must return a \(num_envs=3, \.\.\.\) tensor"):
         build({"policy": ObservationGroupCfg(terms={"flat": term})})
+
+
+def test_observations_do_not_alias_live_state():
+    terms = {
+        "joint_vel": ObservationTermCfg(func=mdp.joint_vel),
+        "last_action": ObservationTermCfg(func=mdp.last_action),
+    }
+    env = build(
+        {"policy": ObservationGroupCfg(terms=terms), "parts": ObservationGroupCfg(terms=terms, concatenate=False)}
+    )
+    obs, _, _, _ = env.step(torch.ones(3, 19))
+    kept = obs.clone()
+    env.step(torch.full((3, 19), -1.0))
+    assert torch.equal(obs["policy"], kept["policy"])
+    assert torch.equal(obs["parts"]["joint_vel"], kept["parts"]["joint_vel"])
+    assert torch.equal(obs["parts"]["last_action"], kept["parts"]["last_action"])

@@ -172,7 +172,8 @@ class ObservationManager:
                 values[term.name] = value
             if group.concatenate:
                 groups[group_name] = torch.cat([v.reshape(self._env.num_envs, -1) for v in values.values()], dim=-1)
-            else:
+            else:  # cloned: a term may return a view of live state (sim.data, the last action) that steps overwrite
+                values = {name: value.clone() for name, value in values.items()}
                 groups[group_name] = TensorDict(values, batch_size=[self._env.num_envs])
         return TensorDict(groups, batch_size=[self._env.num_envs], device=self._env.device)
 
