@@ -42,7 +42,11 @@ def pull(env: ManagerBasedRlEnv):
 
 
 def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
-    task = TacLocoTaskCfg(num_envs=4, trajectory_duration=(3.0, 3.0), pull_threshold=(100.0, 100.0))
+    torch.manual_seed(0)
+    task = TacLocoTaskCfg(
+        num_envs=4, trajectory_duration=(3.0, 3.0), pull_threshold=(100.0, 100.0),
+        gripper_static_friction=(0.8, 0.8), gripper_dynamic_friction=(0.8, 0.8),
+    )  # fmt: skip
     env = ManagerBasedRlEnv(tac_loco_env_cfg(task))
     env.get_observations()
     force = pull(env)
@@ -58,7 +62,7 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
     for _ in range(130):
         _, _, dones, extras = env.step(torch.zeros(4, env.num_actions))
         for env_id in dones.nonzero().flatten().tolist():
-            ended.setdefault(env_id, {key: float(value) for key, value in extras["log"].items() if value.numel() == 1})
+            ended.setdefault(env_id, {k: float(v) for k, v in extras["log"].items() if v.numel() == 1})
         if {0, 1} <= set(ended):
             break
     lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]

@@ -21,6 +21,7 @@ from tac_loco.sim.contact_forces import CONTACT_SLOTS, GROUND, OBJECT, SLOT_COUN
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
 from tac_loco.sim.tactile_bridge import TactileBridge
 from tac_loco.utils.math import quat_apply, quat_mul
+from tac_loco.utils.warp_arrays import dataclass_arrays
 
 SubstepCallback = Callable[["Simulation"], None]
 """Called inside the captured graph before every physics substep; it may only launch Warp work."""
@@ -96,6 +97,7 @@ class Simulation:
         self.control = self.model.control()
         newton.eval_fk(self.model, self.model.joint_q, self.model.joint_qd, self.state)
         self._substep_callbacks: list[SubstepCallback] = []
+        self._callback_state: list[torch.Tensor] = []
         self._init_indices()
         self._init_views()
         self._initial_joint_q = wp.to_torch(self.model.joint_q).clone().view(self.num_envs, -1)
@@ -237,9 +239,12 @@ class Simulation:
         """The Warp array behind ``data.object_wrench``, for substep callbacks that compute the wrench on device."""
         return self._object_wrench
 
-    def add_substep_callback(self, callback: SubstepCallback) -> None:
-        """Run ``callback(sim)`` before every substep (inside the graph); invalidates the captured graph."""
+    def add_substep_callback(self, callback: SubstepCallback, state: tuple[torch.Tensor, ...] = ()) -> None:
+        """Run ``callback(sim)`` before every substep (inside the graph); invalidates the captured graph.
+
+        ``state`` lists the tensors the callback writes, so graph capture can undo its warm-up pass on them."""
         self._substep_callbacks.append(callback)
+        self._callback_state.extend(state)
         self._graph = None
 
     def _sync_targets(self) -> None:
@@ -279,8 +284,13 @@ class Simulation:
             wp.capture_launch(self._graph)
 
     def _capture(self) -> None:
-        # One eager pass loads every kernel module (capture records launches only); the state is restored after it.
-        arrays = (self.state.joint_q, self.state.joint_qd, self.state.body_q, self.state.body_qd, self._object_wrench)
+        # One eager pass loads every kernel module (capture records launches only); afterwards the state, MuJoCo's
+        # data (its warm start) and the tactile maps are put back, so capturing does not advance the simulation.
+        arrays = [self.state.joint_q, self.state.joint_qd, self.state.body_q, self.state.body_qd, self._object_wrench,
+                  self._contact_force, *(array for _, array in dataclass_arrays(self.solver.mjw_data, "data"))]  # fmt: skip
+        if self.tactile is not None:
+            arrays.append(wp.from_torch(self.tactile.sensor.forces))
+        arrays += [wp.from_torch(tensor) for tensor in self._callback_state]
         snapshot = [wp.clone(a) for a in arrays]
         self._simulate()
         for saved, live in zip(snapshot, arrays, strict=True):

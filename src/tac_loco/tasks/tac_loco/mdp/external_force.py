@@ -91,7 +91,9 @@ class ObjectPullForce:
                 ("force", self.force, wp.vec3),
             )
         }  # fmt: skip
-        env.sim.add_substep_callback(self._apply)
+        env.sim.add_substep_callback(
+            self._apply, state=(self.anchor, self._needs_anchor, self._released, self.force)
+        )
 
     @property
     def released(self) -> torch.Tensor:

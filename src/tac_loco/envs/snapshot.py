@@ -1,0 +1,125 @@
+"""Capture and restore everything that decides an env's future, so a resumed training run continues bit for bit.
+
+That is: every torch tensor and plain number held by the env, its managers and their term instances (episode
+counters, command and event state, history buffers, foot timers, the pull's latch), the simulation's Warp state
+and control, the per-env model parameters that randomisation changed, every array of MuJoCo Warp's model (constants derived from
+them at the time of the change) and data (its warm start steers the next solve) and torch's random generators. Restoring copies values into the existing buffers, so
+captured graphs and zero-copy views stay valid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import torch
+import warp as wp
+from tensordict import TensorDict
+
+import newton
+from tac_loco.utils.warp_arrays import dataclass_arrays
+
+MODEL_ARRAYS = (
+    "shape_material_mu", "body_mass", "body_inv_mass", "body_inertia", "body_inv_inertia", "joint_target_ke",
+    "joint_target_kd",
+)  # fmt: skip
+SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf")
+"""Back-references and per-step outputs, which the next step recomputes."""
+MODEL_FLAGS = (
+    newton.ModelFlags.SHAPE_PROPERTIES | newton.ModelFlags.BODY_INERTIAL_PROPERTIES
+    | newton.ModelFlags.JOINT_DOF_PROPERTIES
+)  # fmt: skip
+
+
+def capture(env) -> dict[str, Any]:
+    """A CPU copy of the env's complete dynamic state."""
+    snapshot = {"objects": {}, "warp": {}, "rng": torch.get_rng_state()}
+    if torch.cuda.is_available():
+        snapshot["cuda_rng"] = torch.cuda.get_rng_state_all()
+    for path, owner, name, value in _walk(env):
+        snapshot["objects"][path] = value.detach().cpu().clone() if isinstance(value, torch.Tensor) else value
+    for path, array in _warp_arrays(env.sim):
+        snapshot["warp"][path] = array.numpy().copy()
+    return snapshot
+
+
+def restore(env, snapshot: dict[str, Any]) -> None:
+    """Write ``snapshot`` (from ``capture`` on an env built from the same config) back into ``env``."""
+    live = {path: (owner, name, value) for path, owner, name, value in _walk(env)}
+    missing = set(snapshot["objects"]) ^ set(live)
+    if missing:
+        raise ValueError(f"the checkpoint's env state does not match this env (differing entries: {sorted(missing)[:5]})")
+    for path, saved in snapshot["objects"].items():
+        owner, name, value = live[path]
+        if isinstance(value, torch.Tensor):
+            value.copy_(saved.to(value.device))
+        else:
+            _assign(owner, name, saved)
+    arrays = dict(_warp_arrays(env.sim))
+    env.sim.solver.notify_model_changed(MODEL_FLAGS)  # first, so the restored MuJoCo model arrays are final
+    for path, saved in snapshot["warp"].items():
+        arrays[path].assign(wp.array(saved, dtype=arrays[path].dtype, device=arrays[path].device))
+    torch.set_rng_state(snapshot["rng"])
+    if "cuda_rng" in snapshot:
+        torch.cuda.set_rng_state_all(snapshot["cuda_rng"])
+
+
+def _assign(owner: Any, name: Any, value: Any) -> None:
+    if isinstance(owner, dict):
+        owner[name] = value
+    else:
+        setattr(owner, name, value)
+
+
+def _walk(root) -> list[tuple[str, Any, Any, Any]]:
+    """(path, owner, key, value) of every tensor and number reachable from the env's own objects, sim excluded
+    (its tactile sensor included), in a deterministic order."""
+    found: list[tuple[str, Any, Any, Any]] = []
+    seen: set[int] = set()
+
+    def visit(obj: Any, path: str) -> None:
+        if id(obj) in seen:
+            return
+        seen.add(id(obj))
+        if isinstance(obj, dict | TensorDict):
+            items = list(obj.items())
+        elif isinstance(obj, list | tuple):
+            items = list(enumerate(obj))
+        elif _is_stateful(obj):
+            items = [(key, value) for key, value in vars(obj).items() if key not in SKIPPED_KEYS]
+        else:
+            return
+        for key, value in items:
+            child = f"{path}.{key}"
+            if isinstance(value, torch.Tensor):
+                found.append((child, obj, key, value))
+            elif isinstance(value, bool | int | float) and not isinstance(obj, list | tuple):
+                found.append((child, obj, key, value))
+            else:
+                visit(value, child)
+
+    visit(root, "env")
+    if root.sim.tactile is not None:
+        visit(root.sim.tactile, "sim.tactile")
+    return sorted(found, key=lambda entry: entry[0])
+
+
+def _is_stateful(obj: Any) -> bool:
+    """tac-loco objects that may hold run-time state; configs (``*Cfg``) are data, not state."""
+    kind = type(obj)
+    return kind.__module__.startswith("tac_loco") and hasattr(obj, "__dict__") and not kind.__name__.endswith("Cfg")
+
+
+def _warp_arrays(sim) -> list[tuple[str, wp.array]]:
+    """The simulation's Warp arrays that carry state from one step to the next, by a stable path."""
+    arrays = [
+        *((f"state.{name}", getattr(sim.state, name)) for name in ("joint_q", "joint_qd", "body_q", "body_qd")),
+        ("control.joint_target_q", sim.control.joint_target_q),
+        ("sim.contact_force", sim._contact_force),
+        ("sim.object_wrench", sim._object_wrench),
+        *((f"model.{name}", getattr(sim.model, name)) for name in MODEL_ARRAYS),
+        ("model.mujoco.solref", sim.model.mujoco.solref),
+    ]
+    arrays += dataclass_arrays(sim.solver.mjw_data, "mjw_data")
+    arrays += dataclass_arrays(sim.solver.mjw_model, "mjw_model")
+    return arrays
