@@ -2,11 +2,13 @@
 defaults:
   - task: tac_loco
   - _self_
+  - override hydra/job_logging: disabled    # keep library INFO logs (onnx export, ...) off the console
+  - override hydra/hydra_logging: disabled
 
 seed: 0
 
 env:
-  num_envs: null          # null: the task's default (play: 2)
+  num_envs: null          # null: play 2; train 4096 on a GPU, 4 on a CPU
 
 sim:
   device: auto            # auto: cuda:0 when CUDA is present, else cpu
@@ -18,6 +20,15 @@ play:
   spawn: true             # spawn the rerun viewer when rrd is null
   logged_envs: 1          # how many envs to draw in 3D and plot
   usd: null               # also write a USD animation of the logged envs here
+
+train:
+  max_iterations: null    # null: 10000 on a GPU (the paper's schedule), 10 on a CPU
+  resume: null            # a checkpoint (model_<it>.pt) of the same config to continue bit for bit
+  log_dir: logs           # runs go to <log_dir>/<task name>/<run_name or time stamp>
+  run_name: ""
+  save_interval: 500
+  logger: tensorboard
+  export: true            # write policy.pt / policy.onnx / policy.json next to the last checkpoint
 
 hydra:
   output_subdir: null

@@ -1,0 +1,52 @@
+"""train.py on CPU: a short run writes checkpoints and an exported policy; resuming continues bit for bit."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+import train
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def config(*overrides: str):
+    with initialize_config_dir(config_dir=str(ROOT / "tasks"), version_base=None):
+        return compose(config_name="config", overrides=["sim.device=cpu", "env.num_envs=4", *overrides])
+
+
+def actor_state(checkpoint: Path) -> dict[str, torch.Tensor]:
+    return torch.load(checkpoint, weights_only=False)["actor_state_dict"]
+
+
+def test_resume_for_one_iteration_matches_a_three_iteration_run(tmp_path):
+    three = train.train(config("train.max_iterations=3", f"train.log_dir={tmp_path}", "train.run_name=three",
+                               "train.export=false"))  # fmt: skip
+    two = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.run_name=two"))
+    assert two.name == "model_1.pt" and three.name == "model_2.pt"
+    resumed = train.train(config("train.max_iterations=1", f"train.resume={two}", "train.export=false"))
+    assert resumed == two.parent / "model_2.pt"
+    reference, continued = actor_state(three), actor_state(resumed)
+    assert reference.keys() == continued.keys()
+    for name in reference:
+        assert torch.equal(reference[name], continued[name]), name
+    assert any(not torch.equal(actor_state(two)[name], reference[name]) for name in reference)  # it did learn
+    saved = torch.load(two, weights_only=False)["infos"]
+    assert saved["config"]["task"]["name"] == "tac_loco" and saved["config"]["resolved"]["num_envs"] == 4
+    spec = json.loads((two.parent / "exported" / "policy.json").read_text())
+    assert spec["control_hz"] == 50 and len(spec["actions"]["joints"]) == 19
+
+
+def test_missing_resume_checkpoint_is_reported(tmp_path):
+    with pytest.raises(FileNotFoundError, match="train.resume="):
+        train.train(config(f"train.resume={tmp_path / 'nope.pt'}"))
+
+
+def test_unknown_override_is_rejected():
+    result = subprocess.run([sys.executable, "train.py", "train.max_iteration=2"], capture_output=True, text=True,
+                            cwd=ROOT)  # fmt: skip
+    assert result.returncode != 0 and "max_iteration" in result.stderr
