@@ -73,3 +73,30 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
         assert log["Metrics/object_lost/success"] == pytest.approx(1.0)
         assert 0.5 < log["Metrics/object_lost/mean_grasp_force"] < 20.0
         assert 0.015 < log["Metrics/object_lost/mean_gripper_width"] < 0.030
+
+
+def test_commands_are_sampled_inside_the_paper_ranges():
+    torch.manual_seed(1)
+    env = ManagerBasedRlEnv(tac_loco_env_cfg(TacLocoTaskCfg(num_envs=4)))
+    commands = env.command_manager
+    velocity, trajectory = commands.get_command("base_velocity"), commands.get_term("ee_position")
+    for _ in range(5):
+        env._reset_idx(torch.arange(4))
+        assert ((0.1 <= velocity[:, 0]) & (velocity[:, 0] <= 0.8)).all()
+        assert ((-0.5 <= velocity[:, 1]) & (velocity[:, 1] <= 0.5)).all()
+        low, high = torch.tensor([0.28, -0.35, -0.07]), torch.tensor([0.51, 0.35, 0.20])
+        assert ((low <= trajectory.target) & (trajectory.target <= high)).all()
+        assert ((4.0 <= trajectory.duration) & (trajectory.duration <= 8.0)).all()
+        assert torch.allclose(trajectory.command, trajectory.start)  # the reference starts at the reset EE
+
+
+def test_minimum_jerk_reference_reaches_the_target_smoothly():
+    from tac_loco.tasks.tac_loco.mdp.commands import minimum_jerk
+
+    tau = torch.linspace(0.0, 1.0, 101)
+    s = minimum_jerk(tau)
+    assert s[0] == 0.0 and s[-1] == pytest.approx(1.0) and s[50] == pytest.approx(0.5)
+    assert (s[1:] >= s[:-1]).all()
+    velocity = torch.diff(s) / 0.01
+    assert velocity[0] < 0.01 and velocity[-1] < 0.01 and velocity.max() == pytest.approx(1.875, abs=0.01)
+    assert minimum_jerk(torch.tensor([1.7]))[0] == 1.0
