@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import torch
 
 from tac_loco.managers import CommandTerm
-from tac_loco.utils.math import frame_relative_position
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -23,12 +23,6 @@ def minimum_jerk(tau: torch.Tensor) -> torch.Tensor:
     """Normalised minimum-jerk position profile on [0, 1] (clamped outside)."""
     tau = tau.clamp(0.0, 1.0)
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-
-
-def ee_position_in_body_frame(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """(N, 3) end-effector position in the trunk frame."""
-    data = env.sim.data
-    return frame_relative_position(data.root_pose, data.body_pose[:, env.sim.ee_body, :3])
 
 
 class EeTrajectoryCommand(CommandTerm):
@@ -58,7 +52,7 @@ class EeTrajectoryCommand(CommandTerm):
         duration_range: tuple[float, float],
     ) -> None:
         count, device = len(env_ids), self.env.device
-        self.start[env_ids] = ee_position_in_body_frame(self.env)[env_ids]
+        self.start[env_ids] = ee_position_b(self.env)[env_ids]
         for axis, value_range in enumerate((x_range, y_range, z_range)):
             self.target[env_ids, axis] = torch.empty(count, device=device).uniform_(*value_range)
         self.duration[env_ids] = torch.empty(count, device=device).uniform_(*duration_range)
@@ -69,7 +63,7 @@ class EeTrajectoryCommand(CommandTerm):
         self.elapsed += self.env.step_dt
         blend = minimum_jerk(self.elapsed / self.duration).unsqueeze(1)
         self.command[:] = self.start + blend * (self.target - self.start)
-        self._error_sum += (ee_position_in_body_frame(self.env) - self.command).norm(dim=1)
+        self._error_sum += (ee_position_b(self.env) - self.command).norm(dim=1)
         self._steps += 1.0
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
