@@ -74,3 +74,15 @@ def test_usd_animation_has_time_sampled_bodies(tmp_path):
     assert base.IsValid() and stage.GetEndTimeCode() == 4
     assert len(base.GetAttribute("xformOp:translate").GetTimeSamples()) == 5
     assert stage.GetPrimAtPath("/World/env_0/object").IsValid()
+
+
+def test_play_runs_a_training_checkpoint_and_its_exported_policy(tmp_path):
+    import train
+
+    checkpoint = train.train(config("task=tac_loco", "env.num_envs=2", "sim.device=cpu", "train.max_iterations=1",
+                                    f"train.log_dir={tmp_path}", "train.run_name=run"))  # fmt: skip
+    for policy in (checkpoint, checkpoint.parent / "exported" / "policy.pt"):
+        rrd = tmp_path / f"{policy.stem}.rrd"
+        play.play(config("task=tac_loco", "env.num_envs=2", "sim.device=cpu", "play.steps=5", f"play.policy={policy}",
+                         f"play.rrd={rrd}"))  # fmt: skip
+        assert "/world/env_0/base" in entity_paths(rrd)
