@@ -30,6 +30,12 @@ train:
   logger: tensorboard
   export: true            # write policy.pt / policy.onnx / policy.json next to the last checkpoint
 
+eval:
+  policy: zero            # zero, random, or a checkpoint / exported TorchScript path
+  episodes: 8000          # the paper's count; each env runs one episode per round
+  out: null               # also write the JSON summary here
+  plot: null              # also draw the retention curve (PNG) here
+
 hydra:
   output_subdir: null
   run:

@@ -53,6 +53,11 @@ class GraspMonitor:
         self._force_sum = torch.zeros(n, device=device)
         self._width_sum = torch.zeros(n, device=device)
         self._steps = torch.zeros(n, device=device)
+        self.last_episode: dict[str, torch.Tensor] = {
+            key: torch.zeros(n, device=device)
+            for key in ("success", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
+        }
+        """Per-env metrics of each env's most recently ended episode (for evaluation)."""
 
     def __call__(
         self, env: ManagerBasedRlEnv, loss_distance: float, grace_period_s: float, command_name: str = "ee_position"
@@ -84,7 +89,10 @@ class GraspMonitor:
         }
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        metrics = {key: value.mean() for key, value in self.episode_metrics(env_ids).items()}
+        per_env = self.episode_metrics(env_ids)
+        for key, value in per_env.items():
+            self.last_episode[key][env_ids] = value
+        metrics = {key: value.mean() for key, value in per_env.items()}
         self.lost[env_ids] = False
         self.time_since_loss[env_ids] = 0.0
         self.progress_at_loss[env_ids] = 1.0
