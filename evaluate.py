@@ -39,9 +39,9 @@ def evaluate(cfg: DictConfig) -> dict:
     env = make_task_env(cfg.task.id, cfg.env.num_envs or min(episodes, 4096), device, seed=cfg.seed)
     if env.num_envs > episodes:
         raise ValueError(f"env.num_envs={env.num_envs} exceeds eval.episodes={episodes}: every env runs one episode")
-    monitor = next((t.instance for t in env.termination_manager._terms if type(t.instance).__name__ == "GraspMonitor"), None)
-    if monitor is None:
-        raise ValueError(f"task {cfg.task.id!r} has no object_lost (GraspMonitor) termination to evaluate")
+    if "object_lost" not in env.termination_manager.term_names:
+        raise ValueError(f"task {cfg.task.id!r} has no object_lost termination (its GraspMonitor) to evaluate")
+    monitor = env.termination_manager.get_term("object_lost")
     policy = make_policy(str(cfg.eval.policy), env)
     results: dict[str, list[torch.Tensor]] = {key: [] for key in monitor.last_episode}
     recorded = 0

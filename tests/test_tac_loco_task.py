@@ -34,11 +34,7 @@ def test_observation_and_action_dims_match_the_paper():
 
 
 def pull(env: ManagerBasedRlEnv):
-    for terms in env.event_manager.terms_by_mode.values():
-        for term in terms:
-            if term.name == "object_pull":
-                return term.instance
-    raise AssertionError("no object_pull event")
+    return env.event_manager.get_term("object_pull")
 
 
 def test_zero_actions_hold_the_object_until_the_pull_beats_friction():

@@ -70,6 +70,18 @@ class EventManager:
         for term in self.terms_by_mode["interval"]:
             self._restart_timer(term, self._all_env_ids)
 
+    @property
+    def term_names(self) -> list[str]:
+        return [term.name for terms in self.terms_by_mode.values() for term in terms]
+
+    def get_term(self, name: str) -> object:
+        """The instance of a class term (e.g. the object's pull, read by the viewer), by name."""
+        for terms in self.terms_by_mode.values():
+            for term in terms:
+                if term.name == name:
+                    return term.instance
+        raise KeyError(f"unknown event term '{name}'; allowed: {self.term_names}")
+
     def apply_startup(self) -> None:
         for term in self.terms_by_mode["startup"]:
             term(self._env, self._all_env_ids)

@@ -56,6 +56,13 @@ class TerminationManager:
     def dones(self) -> torch.Tensor:
         return self.terminated | self.time_outs
 
+    def get_term(self, name: str) -> object:
+        """The instance of a class term (e.g. a stateful monitor other code reads), by name."""
+        for term in self._terms:
+            if term.name == name:
+                return term.instance
+        raise KeyError(f"unknown termination term '{name}'; allowed: {[term.name for term in self._terms]}")
+
     def compute(self, nonfinite: torch.Tensor) -> torch.Tensor:
         """The dones of this step; ``nonfinite`` (num_envs,) bool comes from the simulation."""
         shape = (self._env.num_envs,)

@@ -74,7 +74,7 @@ class RerunLogger:
         self.env = env
         self.env_ids = env_ids
         self.sim = env.sim
-        self._pull = _find_event_instance(env, "ObjectPullForce")
+        self._pull = _find_instance(env.event_manager, "ObjectPullForce")
         self._released = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         self._log_static_geometry()
 
@@ -171,7 +171,7 @@ class RerunLogger:
             rr.log(f"tactile/env_{env_id}/normalized", rr.Image(render_tactile_pair(normalized[env_id], vmax=1.0)))
 
     def _log_events(self, dones: torch.Tensor | None) -> None:
-        monitor = _find_termination_instance(self.env, "GraspMonitor")
+        monitor = _find_instance(self.env.termination_manager, "GraspMonitor")
         for env_id in self.env_ids:
             if dones is not None and bool(dones[env_id]):
                 rr.log(f"events/env_{env_id}", rr.TextLog("episode start", level="INFO"))
@@ -200,16 +200,13 @@ def _primitive(geo_type: int, scale: np.ndarray, body: str, source: object):
     return None
 
 
-def _find_event_instance(env: ManagerBasedRlEnv, class_name: str):
-    for terms in env.event_manager.terms_by_mode.values():
-        for term in terms:
-            if type(term.instance).__name__ == class_name:
-                return term.instance
-    return None
-
-
-def _find_termination_instance(env: ManagerBasedRlEnv, class_name: str):
-    for term in env.termination_manager._terms:
-        if type(term.instance).__name__ == class_name:
-            return term.instance
+def _find_instance(manager, class_name: str):
+    """The first class-term instance of ``class_name`` in a manager, or None (tasks without it still play)."""
+    for name in manager.term_names:
+        try:
+            instance = manager.get_term(name)
+        except KeyError:
+            continue
+        if type(instance).__name__ == class_name:
+            return instance
     return None
