@@ -16,6 +16,7 @@ import torch
 import warp as wp
 
 import newton
+from mujoco_warp import OverflowType
 from tac_loco.robots import go2_wx250s
 from tac_loco.sim.contact_forces import CONTACT_SLOTS, GROUND, OBJECT, SLOT_COUNTERPART, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
@@ -88,8 +89,6 @@ class Simulation:
             njmax=cfg.physics.njmax,
         )
         if not cfg.physics.warn_on_iteration_limits:
-            from mujoco_warp import OverflowType
-
             options = self.solver.mjw_model.opt
             options.warn_overflow = int(options.warn_overflow) & ~int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
         self.state = self.model.state()
