@@ -101,3 +101,19 @@ def test_uniform_velocity_command_in_range_and_observed():
     for _ in range(env.max_episode_length - 1):
         _, _, _, extras = env.step(zero_actions(env))
     assert extras["log"]["Metrics/base_velocity/error_lin_vel_x"].item() == pytest.approx(0.45, abs=0.05)
+
+
+def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch):
+    env = build({"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.1, 0.2))},
+                episode_length_s=10.0)  # fmt: skip
+    manager = env.command_manager
+    checks = []
+    original = torch.Tensor.nonzero
+    monkeypatch.setattr(torch.Tensor, "nonzero", lambda self, *a, **k: checks.append(1) or original(self, *a, **k))
+    for _ in range(20):
+        env.step(zero_actions(env))
+        assert manager._earliest_due["count"] <= int(manager._due_step["count"].min())
+    command = manager.get_command("count")
+    assert (command[:, 0] >= 1 + 20 // 10).all()  # resampled every 5-10 steps
+    timer_checks = sum(checks) - 20  # the env's own reset check runs every step
+    assert 0 < timer_checks < 20

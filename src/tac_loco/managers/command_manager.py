@@ -65,6 +65,9 @@ class CommandManager:
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device) for term in self._terms
         }
+        self._earliest_due = {term.name: 0 for term in self._terms}
+        """Host-side lower bound of each term's due steps: below it no env is due, and ``compute`` skips the
+        device check, which would otherwise synchronise the host with the GPU every step."""
 
     @property
     def term_names(self) -> list[str]:
@@ -80,10 +83,14 @@ class CommandManager:
         raise KeyError(f"unknown command '{name}'; allowed: {self.term_names}")
 
     def compute(self) -> None:
+        counter = self._env.common_step_counter
         for term in self._terms:
-            env_ids = (self._due_step[term.name] <= self._env.common_step_counter).nonzero().squeeze(-1)
-            if env_ids.numel() > 0:
-                self._resample(term, env_ids)
+            if counter >= self._earliest_due[term.name]:
+                due = self._due_step[term.name]
+                env_ids = (due <= counter).nonzero().squeeze(-1)
+                if env_ids.numel() > 0:
+                    self._resample(term, env_ids)
+                self._earliest_due[term.name] = int(due.min())
             term.invoke("update")
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -99,4 +106,7 @@ class CommandManager:
         seconds = torch.empty(len(env_ids), device=env_ids.device).uniform_(*term.cfg.resampling_time_range)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
         self._due_step[term.name][env_ids] = self._env.common_step_counter + steps
+        fewest_steps = max(round(term.cfg.resampling_time_range[0] / self._env.step_dt) - 1, 1)  # float32 draws
+        bound = self._env.common_step_counter + fewest_steps
+        self._earliest_due[term.name] = min(self._earliest_due[term.name], bound)
         term(env_ids)
