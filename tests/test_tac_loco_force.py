@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-import torch
 import warp as wp
 
 from tac_loco.tasks.tac_loco.mdp.external_force import pull_object

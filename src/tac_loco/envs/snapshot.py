@@ -9,7 +9,6 @@ captured graphs and zero-copy views stay valid.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import torch
