@@ -2,9 +2,9 @@
 
 That is: every torch tensor and plain number held by the env, its managers and their term instances (episode
 counters, command and event state, history buffers, foot timers, the pull's latch), the simulation's Warp state
-and control, the per-env model parameters that randomisation changed, every array of MuJoCo Warp's model (constants derived from
-them at the time of the change) and data (its warm start steers the next solve) and torch's random generators. Restoring copies values into the existing buffers, so
-captured graphs and zero-copy views stay valid.
+and control, the per-env model parameters that randomisation changed, every array of MuJoCo Warp's model (constants
+derived from them at the time of the change) and data (its warm start steers the next solve) and torch's random
+generators. Restoring copies values into the existing buffers, so captured graphs and zero-copy views stay valid.
 """
 
 from __future__ import annotations
@@ -47,7 +47,9 @@ def restore(env, snapshot: dict[str, Any]) -> None:
     live = {path: (owner, name, value) for path, owner, name, value in _walk(env)}
     missing = set(snapshot["objects"]) ^ set(live)
     if missing:
-        raise ValueError(f"the checkpoint's env state does not match this env (differing entries: {sorted(missing)[:5]})")
+        raise ValueError(
+            f"the checkpoint's env state does not match this env (differing entries: {sorted(missing)[:5]})"
+        )
     for path, saved in snapshot["objects"].items():
         owner, name, value = live[path]
         if isinstance(value, torch.Tensor):

@@ -40,7 +40,9 @@ def _from_training_checkpoint(path: Path, env) -> Policy:
 def _from_exported(scripted: torch.jit.ScriptModule, path: Path, env) -> Policy:
     spec_path = path.with_name("policy.json")
     if not spec_path.is_file():
-        raise FileNotFoundError(f"{str(path)!r} is a TorchScript policy but {str(spec_path)!r} (its input spec) is missing")
+        raise FileNotFoundError(
+            f"{str(path)!r} is a TorchScript policy but {str(spec_path)!r} (its input spec) is missing"
+        )
     segments = json.loads(spec_path.read_text())["input"]["segments"]
     groups = [group for segment in segments for group in segment["groups"]]
 

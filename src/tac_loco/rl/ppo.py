@@ -35,7 +35,7 @@ def linear_ramp(step: int, start: float, end: float, delay: int, duration: int) 
 
 
 def mixed_advantages(advantages: torch.Tensor, beta: float) -> torch.Tensor:
-    """(B, 2) advantages (loco, manip) -> (B, 2) head weights (legs, arm): each head's own group plus beta x the other."""
+    """(B, 2) advantages (loco, manip) -> (B, 2) head weights (legs, arm): own group plus beta x the other."""
     return advantages + beta * advantages.flip(-1)
 
 

@@ -90,7 +90,9 @@ class Simulation:
         )
         if not cfg.physics.warn_on_iteration_limits:
             options = self.solver.mjw_model.opt
-            options.warn_overflow = int(options.warn_overflow) & ~int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
+            options.warn_overflow = int(options.warn_overflow) & ~int(
+                OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS
+            )
         self.state = self.model.state()
         self._next_state = self.model.state()
         self.control = self.model.control()
@@ -285,8 +287,9 @@ class Simulation:
     def _capture(self) -> None:
         # One eager pass loads every kernel module (capture records launches only); afterwards the state, MuJoCo's
         # data (its warm start) and the tactile maps are put back, so capturing does not advance the simulation.
-        arrays = [self.state.joint_q, self.state.joint_qd, self.state.body_q, self.state.body_qd, self._object_wrench,
-                  self._contact_force, *(array for _, array in dataclass_arrays(self.solver.mjw_data, "data"))]  # fmt: skip
+        state = self.state
+        arrays = [state.joint_q, state.joint_qd, state.body_q, state.body_qd, self._object_wrench, self._contact_force]
+        arrays += [array for _, array in dataclass_arrays(self.solver.mjw_data, "data")]
         if self.tactile is not None:
             arrays.append(wp.from_torch(self.tactile.sensor.forces))
         arrays += [wp.from_torch(tensor) for tensor in self._callback_state]

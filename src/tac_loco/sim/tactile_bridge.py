@@ -41,11 +41,15 @@ def gather_tactile_inputs(
     body = env * bodies_per_env + finger_bodies[finger]
     site = body_q[body] * site_offsets[finger]
     sensor_pose[env, finger] = site
-    sensor_vel[env, finger] = _frame_velocity(body_q[body], body_com[body], body_qd[body], wp.transform_get_translation(site))
+    sensor_vel[env, finger] = _frame_velocity(
+        body_q[body], body_com[body], body_qd[body], wp.transform_get_translation(site)
+    )
     if finger == 0:
         obj = env * bodies_per_env + object_body
         object_pose[env] = body_q[obj]
-        object_vel[env] = _frame_velocity(body_q[obj], body_com[obj], body_qd[obj], wp.transform_get_translation(body_q[obj]))
+        object_vel[env] = _frame_velocity(
+            body_q[obj], body_com[obj], body_qd[obj], wp.transform_get_translation(body_q[obj])
+        )
 
 
 def pad_solref_timeconst(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal: float, physics_dt: float):
@@ -95,8 +99,13 @@ class TactileBridge:
             gather_tactile_inputs,
             dim=(sim.num_envs, NUM_FINGERS),
             inputs=[
-                sim.state.body_q, sim.state.body_qd, sim.model.body_com, sim.bodies_per_env, self._finger_bodies,
-                self._site_offsets, sim.object_body,
+                sim.state.body_q,
+                sim.state.body_qd,
+                sim.model.body_com,
+                sim.bodies_per_env,
+                self._finger_bodies,
+                self._site_offsets,
+                sim.object_body,
             ],  # fmt: skip
             outputs=[
                 wp.from_torch(self.sensor_pose, dtype=wp.transform),
@@ -126,4 +135,3 @@ def _sdf_params(cfg: ObjectCfg) -> list[float]:
     if cfg.shape == "mesh":
         return [1.0, 1.0, 1.0, 0.0]  # the strawberry's vertices already carry the scale
     return [*cfg.size, *([0.0] * (4 - len(cfg.size)))]
-

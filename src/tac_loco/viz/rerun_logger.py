@@ -48,7 +48,9 @@ def open_recording(rrd_path: str | None, spawn: bool, application: str = "tac_lo
         return
     path = Path(rrd_path)
     if not path.parent.exists() or not _writable(path.parent):
-        raise PermissionError(f"play.rrd={rrd_path!r}: directory {str(path.parent)!r} does not exist or is not writable")
+        raise PermissionError(
+            f"play.rrd={rrd_path!r}: directory {str(path.parent)!r} does not exist or is not writable"
+        )
     rr.save(str(path))
 
 
@@ -92,7 +94,9 @@ class RerunLogger:
                     continue
                 entity = f"world/env_{env_id}/{self.sim.body_names[bodies[shape]]}/shape_{shape}"
                 pose = transforms[shape]
-                rr.log(entity, rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])), static=True)
+                rr.log(
+                    entity, rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])), static=True
+                )
                 primitive = _primitive(
                     int(types[shape]), scales[shape], self.sim.body_names[bodies[shape]], model.shape_source[shape]
                 )
@@ -108,7 +112,10 @@ class RerunLogger:
         for env_id in self.env_ids:
             for body, name in enumerate(self.sim.body_names):
                 pose = body_pose[env_id, body]
-                rr.log(f"world/env_{env_id}/{name}", rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])))
+                rr.log(
+                    f"world/env_{env_id}/{name}",
+                    rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])),
+                )
         series = self._series()
         for env_id in self.env_ids:
             for key, values in series.items():
@@ -179,18 +186,30 @@ class RerunLogger:
             if self._pull is not None and bool(self._pull.released[env_id]) and not bool(self._released[env_id]):
                 rr.log(f"events/env_{env_id}", rr.TextLog("pull released (threshold exceeded)", level="WARN"))
                 self._released[env_id] = True
-            if monitor is not None and bool(monitor.lost[env_id]) and float(monitor.time_since_loss[env_id]) <= self.env.step_dt:
+            if (
+                monitor is not None
+                and bool(monitor.lost[env_id])
+                and float(monitor.time_since_loss[env_id]) <= self.env.step_dt
+            ):
                 rr.log(f"events/env_{env_id}", rr.TextLog("object lost", level="ERROR"))
 
 
 def _primitive(geo_type: int, scale: np.ndarray, body: str, source: object):
-    color = [[200, 60, 60]] if body == "object" else [[70, 130, 200]] if "pad" in body or "finger" in body else [[180, 180, 180]]
+    color = (
+        [[200, 60, 60]]
+        if body == "object"
+        else [[70, 130, 200]]
+        if "pad" in body or "finger" in body
+        else [[180, 180, 180]]
+    )
     if geo_type == int(newton.GeoType.BOX):
         return rr.Boxes3D(half_sizes=[scale], colors=color)
     if geo_type == int(newton.GeoType.SPHERE):
         return rr.Ellipsoids3D(half_sizes=[[scale[0]] * 3], colors=color)
     if geo_type == int(newton.GeoType.CAPSULE):
-        return rr.Capsules3D(lengths=[2.0 * scale[1]], radii=[scale[0]], translations=[[0.0, 0.0, -scale[1]]], colors=color)
+        return rr.Capsules3D(
+            lengths=[2.0 * scale[1]], radii=[scale[0]], translations=[[0.0, 0.0, -scale[1]]], colors=color
+        )
     if geo_type == int(newton.GeoType.CYLINDER):
         return rr.Cylinders3D(lengths=[2.0 * scale[1]], radii=[scale[0]], colors=color)
     if geo_type == int(newton.GeoType.MESH):
