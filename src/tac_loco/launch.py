@@ -15,10 +15,11 @@ def resolve_device(device: str) -> str:
 
 
 def task_ids() -> list[str]:
-    """Every tac-loco gymnasium id (importing ``tac_loco.tasks`` registers them)."""
+    """Every gymnasium id registered through ``register_task`` (importing ``tac_loco.tasks`` registers ours)."""
     import tac_loco.tasks  # noqa: F401
+    from tac_loco.envs.registry import make_env
 
-    return sorted(task_id for task_id in gymnasium.registry if task_id.startswith("TacLoco-"))
+    return sorted(task_id for task_id, spec in gymnasium.registry.items() if spec.entry_point is make_env)
 
 
 def make_task_env(task_id: str, num_envs: int, device: str, seed: int | None = None):
