@@ -50,3 +50,10 @@ def test_unknown_override_is_rejected():
     result = subprocess.run([sys.executable, "train.py", "train.max_iteration=2"], capture_output=True, text=True,
                             cwd=ROOT)  # fmt: skip
     assert result.returncode != 0 and "max_iteration" in result.stderr
+
+
+def test_unknown_task_id_names_the_registered_ones():
+    from tac_loco.launch import make_task_env
+
+    with pytest.raises(ValueError, match=r"task id 'TacLoco-Nope-v0' is not registered; allowed: \[.*Tactile-v0"):
+        make_task_env("TacLoco-Nope-v0", num_envs=1, device="cpu")
