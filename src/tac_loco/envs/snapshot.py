@@ -22,8 +22,8 @@ MODEL_ARRAYS = (
     "shape_material_mu", "body_mass", "body_inv_mass", "body_inertia", "body_inv_inertia", "joint_target_ke",
     "joint_target_kd",
 )  # fmt: skip
-SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf")
-"""Back-references and per-step outputs, which the next step recomputes."""
+SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
+"""Back-references, per-step outputs and derived caches, which the next step recomputes."""
 MODEL_FLAGS = (
     newton.ModelFlags.SHAPE_PROPERTIES | newton.ModelFlags.BODY_INERTIAL_PROPERTIES
     | newton.ModelFlags.JOINT_DOF_PROPERTIES
@@ -57,6 +57,7 @@ def restore(env, snapshot: dict[str, Any]) -> None:
         else:
             _assign(owner, name, saved)
     arrays = dict(_warp_arrays(env.sim))
+    env.state_cache.clear()
     env.sim.solver.notify_model_changed(MODEL_FLAGS)  # first, so the restored MuJoCo model arrays are final
     for path, saved in snapshot["warp"].items():
         arrays[path].assign(wp.array(saved, dtype=arrays[path].dtype, device=arrays[path].device))
