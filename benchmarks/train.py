@@ -1,0 +1,71 @@
+"""Training throughput (rollout collection plus PPO update) of the TAC-LOCO policy: one JSON line on stdout.
+
+    python benchmarks/train.py --num-envs 4096 --iterations 20 --device cuda:0
+
+Times whole iterations after ``--warmup`` untimed ones (graph capture, allocator, first kernels). Each iteration is
+24 env steps per env, then 5 epochs x 4 mini-batches of the two-stream PPO update.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import torch
+
+from tac_loco.inspect import stdout_to_stderr
+from tac_loco.launch import make_task_env
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default="TacLoco-Go2-WX250s-Tactile-v0")
+    parser.add_argument("--num-envs", type=int, default=4)
+    parser.add_argument("--iterations", type=int, default=3, help="timed iterations")
+    parser.add_argument("--warmup", type=int, default=1)
+    parser.add_argument("--device", default="cuda:0" if torch.cuda.is_available() else "cpu")
+    args = parser.parse_args(argv)
+
+    from tac_loco.rl import tac_loco_train_cfg
+    from tac_loco.rl.runner import TacLocoRunner
+
+    with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
+        start = time.perf_counter()
+        env = make_task_env(args.task, args.num_envs, args.device, seed=0)
+        train_cfg = tac_loco_train_cfg(
+            tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19, logger="tensorboard"
+        )
+        runner = TacLocoRunner(env, train_cfg, log_dir=None, device=args.device, run_config={})
+        build_s = time.perf_counter() - start
+        runner.learn(args.warmup)
+        _synchronize(args.device)
+        start = time.perf_counter()
+        runner.learn(args.iterations)
+        _synchronize(args.device)
+        elapsed = time.perf_counter() - start
+    steps = args.num_envs * train_cfg["num_steps_per_env"] * args.iterations
+    result = {
+        "benchmark": "train",
+        "task": args.task,
+        "device": args.device,
+        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "num_envs": args.num_envs,
+        "iterations": args.iterations,
+        "build_s": round(build_s, 3),
+        "iteration_s": round(elapsed / args.iterations, 4),
+        "env_steps_per_s": round(steps / elapsed, 1),
+    }
+    print(json.dumps(result), flush=True)
+    print(f"train benchmark: {result['env_steps_per_s']} env-steps/s", file=sys.stderr)
+    return result
+
+
+def _synchronize(device: str) -> None:
+    if device.startswith("cuda"):
+        torch.cuda.synchronize(device)
+
+
+if __name__ == "__main__":
+    main()

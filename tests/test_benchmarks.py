@@ -1,0 +1,32 @@
+"""The benchmark scripts run on CPU with tiny sizes and print one JSON object with their documented keys."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def load(name: str):
+    spec = importlib.util.spec_from_file_location(f"benchmark_{name}", BENCHMARKS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize(
+    ("name", "argv", "keys"),
+    [
+        ("physics", ["--num-envs", "2", "--steps", "5", "--device", "cpu"],
+         {"env_steps_per_s", "physics_steps_per_s", "build_s", "first_step_s", "device", "num_envs"}),
+        ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
+         {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs"}),
+    ],
+)  # fmt: skip
+def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
+    result = load(name).main(argv)
+    printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    assert len(printed) == 1 and json.loads(printed[0]) == result
+    assert keys <= set(result) and result["env_steps_per_s"] > 0
