@@ -141,7 +141,10 @@ class Simulation:
         upper = self.model.joint_limit_upper.numpy()[: self.dofs_per_env]
         dofs = qd_start[joints]
         self.joint_limits = torch.tensor(np.stack([lower[dofs], upper[dofs]], axis=1), device=self.device)
-        self._shapes_per_env = (self.model.shape_count - 1) // n
+        self._shapes_per_env = (self.model.shape_count - 1) // n  # the ground plane is the last shape
+        self.shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
+        """Names of one env's shapes; env ``e``'s shape ``i`` has model index ``e * shapes_per_env + i``."""
+        self._local_shapes: dict[tuple[str, ...], torch.Tensor] = {}
         self._slot_of_geom = self._contact_slot_table()
         self._init_tactile_sites()
         self._contact_force = wp.zeros((n, len(CONTACT_SLOTS), 3), dtype=float, device=self.device)
@@ -150,8 +153,7 @@ class Simulation:
 
     def _contact_slot_table(self) -> wp.array:
         """Map each MuJoCo geom (same indices in every world) to its ``CONTACT_SLOTS`` entry or -1."""
-        shapes_per_env = self._shapes_per_env  # the ground plane is the last shape
-        shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[:shapes_per_env]]
+        shapes_per_env, shape_names = self._shapes_per_env, self.shape_names
         trunk_shapes = {
             i for i, body in enumerate(self.model.shape_body.numpy()[:shapes_per_env])
             if self.body_names[body] not in go2_wx250s.FEET_BODIES + go2_wx250s.PAD_BODIES and body != self.object_body
@@ -221,16 +223,17 @@ class Simulation:
         return torch.tensor(order, device=self.device)
 
     def _init_tactile_sites(self) -> None:
-        labels = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
-        sites = [labels.index(name) for name in go2_wx250s.TACTILE_SITES]
+        sites = [self.shape_names.index(name) for name in go2_wx250s.TACTILE_SITES]
         shape_body = self.model.shape_body.numpy()
         self.pad_bodies = torch.tensor([int(shape_body[s]) for s in sites], device=self.device)
-        self._site_offsets = torch.tensor(self.model.shape_transform.numpy()[sites], device=self.device)
+        """(2,) the finger bodies carrying the left and right tactile sites."""
+        self.site_offsets = torch.tensor(self.model.shape_transform.numpy()[sites], device=self.device)
+        """(2, 7) each tactile site's pose in its finger body's frame."""
 
     def tactile_site_pose(self) -> torch.Tensor:
         """(N, 2, 7) world poses of the two tactile frames (pad-face centres, +z toward the object)."""
         finger = self.data.body_pose[:, self.pad_bodies]
-        offset = self._site_offsets.expand_as(finger)
+        offset = self.site_offsets.expand_as(finger)
         position = finger[..., :3] + quat_apply(finger[..., 3:7], offset[..., :3])
         return torch.cat((position, quat_mul(finger[..., 3:7], offset[..., 3:7])), dim=-1)
 
@@ -358,10 +361,11 @@ class Simulation:
             self.tactile.sensor.reset(env_ids)
 
     # ------------------------------------------------------------------ per-env randomisation
-    def _env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
-        labels = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
-        local = torch.tensor([labels.index(name) for name in names], device=self.device)
-        return (env_ids[:, None] * self._shapes_per_env + local[None]).flatten()
+    def env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
+        """(len(env_ids), len(names)) model shape indices of the named shapes in each of ``env_ids``."""
+        if names not in self._local_shapes:
+            self._local_shapes[names] = torch.tensor([self.shape_names.index(n) for n in names], device=self.device)
+        return env_ids[:, None] * self._shapes_per_env + self._local_shapes[names][None]
 
     def set_friction(self, env_ids: torch.Tensor, group: str, mu: torch.Tensor) -> None:
         """Per-env sliding friction of the feet (``"ground"``: feet outrank the ground plane in MuJoCo's contact
@@ -370,7 +374,7 @@ class Simulation:
         if group not in groups:
             raise ValueError(f"friction group {group!r} is unknown; allowed: {sorted(groups)}")
         env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        shapes = self._env_shapes(groups[group], env_ids)
+        shapes = self.env_shapes(groups[group], env_ids).flatten()
         per_shape = torch.as_tensor(mu, device=self.device, dtype=torch.float32).repeat_interleave(len(groups[group]))
         wp.to_torch(self.model.shape_material_mu)[shapes] = per_shape
         self.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)

@@ -79,18 +79,12 @@ class TactileBridge:
         self.sensor_vel = torch.zeros(n, NUM_FINGERS, 6, device=device)
         self.object_pose = torch.zeros(n, 7, device=device)
         self.object_vel = torch.zeros(n, 6, device=device)
-        labels = [label.rsplit("/", 1)[-1] for label in sim.model.shape_label]
-        transforms = sim.model.shape_transform.numpy()
-        shape_body = sim.model.shape_body.numpy()
-        sites = [labels.index(name) for name in go2_wx250s.TACTILE_SITES]
-        self._finger_bodies = wp.array([int(shape_body[s]) for s in sites], dtype=int, device=device)
-        self._site_offsets = wp.array([wp.transform(*transforms[s]) for s in sites], dtype=wp.transform, device=device)
+        self._finger_bodies = wp.from_torch(sim.pad_bodies.to(torch.int32))
+        self._site_offsets = wp.from_torch(sim.site_offsets.contiguous(), dtype=wp.transform)
         self.shape_ids = torch.full((n,), shape_id(object_cfg.shape), dtype=torch.int32, device=device)
         self.shape_params = torch.tensor([_sdf_params(object_cfg)], device=device).repeat(n, 1)
         self.mesh_ids = torch.zeros(n, dtype=torch.int32, device=device) if meshes else None
-        self._pad_shapes = torch.tensor(
-            [[i for i, name in enumerate(labels) if name == pad] for pad in go2_wx250s.PAD_GEOMS], device=device
-        ).T  # (N, 2): shape indices of each env's two pads
+        self._pad_shapes = sim.env_shapes(go2_wx250s.PAD_GEOMS, torch.arange(n, device=device))  # (N, 2)
         self._nominal_timeconst = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
 
     def update(self, sim) -> None:
