@@ -77,6 +77,8 @@ class RerunLogger:
         self.env_ids = env_ids
         self.sim = env.sim
         self._pull = _find_instance(env.event_manager, "ObjectPullForce")
+        self._rows = torch.tensor(env_ids, device=env.device)
+        """Only these envs' rows are copied to the host each step."""
         self._released = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         self._log_static_geometry()
 
@@ -108,18 +110,18 @@ class RerunLogger:
         rr.set_time("step", sequence=step)
         rr.set_time("sim_time", duration=step * self.env.step_dt)
         data = self.sim.data
-        body_pose = data.body_pose.cpu().numpy()
-        for env_id in self.env_ids:
+        body_pose = data.body_pose[self._rows].cpu().numpy()
+        for row, env_id in enumerate(self.env_ids):
             for body, name in enumerate(self.sim.body_names):
-                pose = body_pose[env_id, body]
+                pose = body_pose[row, body]
                 rr.log(
                     f"world/env_{env_id}/{name}",
                     rr.Transform3D(translation=pose[:3], quaternion=rr.Quaternion(xyzw=pose[3:])),
                 )
         series = self._series()
-        for env_id in self.env_ids:
+        for row, env_id in enumerate(self.env_ids):
             for key, values in series.items():
-                rr.log(f"series/env_{env_id}/{key}", rr.Scalars(float(values[env_id])))
+                rr.log(f"series/env_{env_id}/{key}", rr.Scalars(float(values[row])))
         self._log_force_arrows()
         self._log_tactile()
         self._log_events(dones)
@@ -154,28 +156,28 @@ class RerunLogger:
         if sim.tactile is not None:
             sums = sim.tactile.sensor.forces.sum(dim=(2, 3))
             series["tactile/sum_left"], series["tactile/sum_right"] = sums[:, 0], sums[:, 1]
-        return {key: value.detach().cpu() for key, value in series.items()}
+        return {key: value[self._rows].detach().cpu() for key, value in series.items()}
 
     def _log_force_arrows(self) -> None:
         if self._pull is None:
             return
-        origins = self.sim.data.object_pose[:, :3].cpu().numpy()
-        vectors = (self._pull.force * ARROW_METRES_PER_NEWTON).cpu().numpy()
-        for env_id in self.env_ids:
+        origins = self.sim.data.object_pose[self._rows, :3].cpu().numpy()
+        vectors = (self._pull.force[self._rows] * ARROW_METRES_PER_NEWTON).cpu().numpy()
+        for row, env_id in enumerate(self.env_ids):
             rr.log(
                 f"world/env_{env_id}/external_force",
-                rr.Arrows3D(origins=[origins[env_id]], vectors=[vectors[env_id]], colors=[[230, 60, 40]]),
+                rr.Arrows3D(origins=[origins[row]], vectors=[vectors[row]], colors=[[230, 60, 40]]),
             )
 
     def _log_tactile(self) -> None:
         tactile = self.sim.tactile
         if tactile is None:
             return
-        raw = tactile.sensor.forces.cpu().numpy()
-        normalized = tactile.sensor.normalized().view(-1, 2, *raw.shape[2:]).cpu().numpy()
-        for env_id in self.env_ids:
-            rr.log(f"tactile/env_{env_id}/raw", rr.Image(render_tactile_pair(raw[env_id])))
-            rr.log(f"tactile/env_{env_id}/normalized", rr.Image(render_tactile_pair(normalized[env_id], vmax=1.0)))
+        raw = tactile.sensor.forces[self._rows].cpu().numpy()
+        normalized = tactile.sensor.normalized()[self._rows].view(-1, 2, *raw.shape[2:]).cpu().numpy()
+        for row, env_id in enumerate(self.env_ids):
+            rr.log(f"tactile/env_{env_id}/raw", rr.Image(render_tactile_pair(raw[row])))
+            rr.log(f"tactile/env_{env_id}/normalized", rr.Image(render_tactile_pair(normalized[row], vmax=1.0)))
 
     def _log_events(self, dones: torch.Tensor | None) -> None:
         monitor = _find_instance(self.env.termination_manager, "GraspMonitor")
