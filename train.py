@@ -3,6 +3,7 @@
     python train.py task=tac_loco                                   # the paper's setup on a GPU (4096 envs)
     python train.py task=tac_loco env.num_envs=4 train.max_iterations=2 sim.device=cpu
     python train.py task=tac_loco train.resume=logs/tac_loco/<run>/model_1.pt train.max_iterations=1
+    python train.py task=tac_loco train.max_minutes=9                 # stop and checkpoint after 9 minutes
 
 Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per GPU, rsl_rl's multi-GPU PPO).
 """
@@ -57,13 +58,15 @@ def train(cfg: DictConfig) -> Path:
     run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
     if resume is not None:
-        runner.resume(str(resume))
+        runner.resume(str(resume), fresh_envs=cfg.train.fresh_envs)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     print(f"train: {variant} ({cfg.task.id}), {num_envs} envs on {device}, {iterations} iterations from "
           f"{runner.current_learning_iteration}, logs in {run_dir}", flush=True)  # fmt: skip
-    runner.learn(num_learning_iterations=iterations, init_at_random_ep_len=resume is None)
+    max_seconds = None if cfg.train.max_minutes is None else 60.0 * cfg.train.max_minutes
+    fresh_start = resume is None or cfg.train.fresh_envs
+    runner.learn(num_learning_iterations=iterations, init_at_random_ep_len=fresh_start, max_seconds=max_seconds)
     checkpoint = run_dir / f"model_{runner.current_learning_iteration}.pt"
     if cfg.train.export and local_rank == 0:
         scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]

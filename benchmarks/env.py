@@ -5,13 +5,17 @@
 ``env_steps_per_s`` times ``env.step`` (actions, ``sim.step()``, terminations, rewards, resets, commands, events,
 observations); ``physics_env_steps_per_s`` times ``sim.step()`` alone on the same simulation. Both count control
 steps times envs. ``manager_overhead`` is the extra time per step the managers add, as a fraction of physics.
+On CUDA, ``host_syncs`` lists the source lines where one env step made the host wait for the GPU (PyTorch's sync
+debug mode), with how often each did: each one stops the host from queueing work ahead of the GPU.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import time
+import warnings
 from collections.abc import Callable
 
 import gymnasium
@@ -37,6 +41,23 @@ def _synchronize(device: str) -> None:
         torch.cuda.synchronize(device)
 
 
+def _host_syncs(function: Callable[[], object], device: str) -> dict[str, int]:
+    """``file:line`` -> count of the synchronising CUDA calls made by one call of ``function``."""
+    if not device.startswith("cuda"):
+        return {}
+    torch.cuda.set_sync_debug_mode("warn")
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            function()
+    finally:
+        torch.cuda.set_sync_debug_mode("default")
+    lines = collections.Counter(
+        f"{w.filename.split('/src/')[-1]}:{w.lineno}" for w in caught if "synchroniz" in str(w.message)
+    )
+    return dict(lines.most_common())
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--num-envs", type=int, default=4)
@@ -55,6 +76,7 @@ def main(argv: list[str] | None = None) -> dict:
         _timed(lambda: env.step(actions), args.warmup, args.device)
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
         physics_s = _timed(env.sim.step, args.steps, args.device)
+        syncs = _host_syncs(lambda: env.step(actions), args.device)
     result = {
         "task": args.task,
         "num_envs": args.num_envs,
@@ -66,6 +88,7 @@ def main(argv: list[str] | None = None) -> dict:
         "physics_env_steps_per_s": round(args.steps * args.num_envs / physics_s),
         "manager_overhead": round(env_s / physics_s - 1.0, 4),
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
+        "host_syncs": syncs,
     }
     print(json.dumps(result))
     return result

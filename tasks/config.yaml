@@ -24,6 +24,8 @@ play:
 train:
   max_iterations: null    # null: 10000 on a GPU (the paper's schedule), 10 on a CPU
   resume: null            # a checkpoint (model_<it>.pt) of the same config to continue bit for bit
+  fresh_envs: false       # resume from a checkpoint without env state (an interval one): envs start new episodes
+  max_minutes: null       # wall-clock budget: stop after the iteration that passes it, writing the last checkpoint
   log_dir: logs           # runs go to <log_dir>/<task name>/<run_name or time stamp>
   run_name: ""
   save_interval: 500

@@ -57,3 +57,24 @@ def test_unknown_task_id_names_the_registered_ones():
 
     with pytest.raises(ValueError, match=r"task id 'TacLoco-Nope-v0' is not registered; allowed: \[.*Tactile-v0"):
         make_task_env("TacLoco-Nope-v0", num_envs=1, device="cpu")
+
+
+def test_interval_checkpoints_need_fresh_envs_to_resume(tmp_path):
+    last = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.save_interval=1",
+                              "train.export=false"))  # fmt: skip
+    interval, final = last.parent / "model_0.pt", last
+    assert "env_state" not in torch.load(interval, weights_only=False)["infos"]
+    assert "env_state" in torch.load(final, weights_only=False)["infos"]
+    with pytest.raises(ValueError, match="train.fresh_envs=true"):
+        train.train(config("train.max_iterations=1", f"train.resume={interval}", "train.export=false"))
+    continued = train.train(config("train.max_iterations=1", f"train.resume={interval}", "train.fresh_envs=true",
+                                   "train.export=false"))  # fmt: skip
+    assert continued == last  # iteration 1 again, from iteration 0's learner state
+    assert torch.load(continued, weights_only=False)["iter"] == 1
+
+
+def test_time_budget_stops_after_one_iteration_with_a_final_checkpoint(tmp_path):
+    stopped = train.train(config("train.max_iterations=50", "train.max_minutes=0", f"train.log_dir={tmp_path}",
+                                 "train.export=false"))  # fmt: skip
+    assert stopped.name == "model_0.pt" and stopped.is_file()
+    assert "env_state" in torch.load(stopped, weights_only=False)["infos"]
