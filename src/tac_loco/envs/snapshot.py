@@ -61,9 +61,9 @@ def restore(env, snapshot: dict[str, Any]) -> None:
     env.sim.solver.notify_model_changed(MODEL_FLAGS)  # first, so the restored MuJoCo model arrays are final
     for path, saved in snapshot["warp"].items():
         arrays[path].assign(wp.array(saved, dtype=arrays[path].dtype, device=arrays[path].device))
-    torch.set_rng_state(snapshot["rng"])
+    torch.set_rng_state(snapshot["rng"].cpu())  # a checkpoint loaded with map_location=cuda moved it
     if "cuda_rng" in snapshot:
-        torch.cuda.set_rng_state_all(snapshot["cuda_rng"])
+        torch.cuda.set_rng_state_all([state.cpu() for state in snapshot["cuda_rng"]])
 
 
 def _assign(owner: Any, name: Any, value: Any) -> None:
