@@ -97,12 +97,16 @@ def test_randomisation_setters_write_per_env_model_values(sim):
     sim.set_friction(ids, "gripper", torch.tensor([0.4, 1.1]))
     sim.set_body_mass_offset(ids, "base", torch.tensor([1.5, -0.5]))
     sim.set_pd_gain_scale(ids, "arm", torch.tensor([0.8, 1.2]))
+    sim.apply_model_changes()
     mu = sim.solver.mjw_model.geom_friction.numpy()[:, int(sim._slot_of_geom.numpy().tolist().index(0)), 0]
     assert mu == pytest.approx([0.4, 0.8, 1.1])
     masses = sim.model.body_mass.numpy().reshape(3, -1)[:, sim.trunk_body]
     assert masses == pytest.approx([6.921 + 1.5, 6.921, 6.921 - 0.5], abs=1e-4)
     ke = sim.model.joint_target_ke.numpy().reshape(3, -1)[:, int(sim.actuated_dofs[13])]
     assert ke == pytest.approx([30.0 * 0.8, 30.0, 30.0 * 1.2])
+    gains = sim.solver.mjw_model.actuator_gainprm.numpy()[:, :, 0]  # what MuJoCo steps with, per world
+    assert sorted(set(gains.round(3).ravel().tolist()) & {24.0, 30.0, 36.0}) == [24.0, 30.0, 36.0]
+    assert gains[0].round(3).tolist().count(24.0) == 1 and gains[2].round(3).tolist().count(36.0) == 1
     for _ in range(5):
         sim.step()
     assert not sim.nonfinite_envs().any()
@@ -112,3 +116,22 @@ def test_randomisation_setters_write_per_env_model_values(sim):
         sim.set_pd_gain_scale(ids, "tail", torch.ones(2))
     with pytest.raises(ValueError, match=r"body 'wing' is unknown"):
         sim.set_body_mass_offset(ids, "wing", torch.ones(2))
+
+
+def test_reset_randomisation_tells_the_solver_once_and_skips_mujoco_constants(sim, monkeypatch):
+    """Gains and friction are per-reset events: one notification for all of them, and no set_const (which costs
+    thousands of kernel launches and made a 4096-env reset step take 130 ms on an H100)."""
+    notified, const_passes = [], []
+    notify = sim.solver.notify_model_changed
+    monkeypatch.setattr(sim.solver, "notify_model_changed", lambda flags: notified.append(flags) or notify(flags))
+    set_const_0 = sim.solver._set_const_0
+    monkeypatch.setattr(sim.solver, "_set_const_0", lambda *a, **k: const_passes.append(1) or set_const_0(*a, **k))
+    ids = torch.tensor([1])
+    sim.set_pd_gain_scale(ids, "legs", torch.tensor([1.1]))
+    sim.set_friction(ids, "ground", torch.tensor([0.9]))
+    assert notified == []  # deferred until the reset (or the next step) applies them
+    sim.reset_envs(ids)
+    assert len(notified) == 1 and const_passes == []
+    sim.set_body_mass_offset(ids, "base", torch.tensor([0.0]))
+    sim.step()
+    assert len(notified) == 2 and const_passes == [1]  # a mass change does need MuJoCo's constants

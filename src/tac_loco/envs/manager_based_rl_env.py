@@ -156,5 +156,5 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         log.update(self.command_manager.reset(env_ids))
         log.update(self.action_manager.reset(env_ids))
         log.update(self.observation_manager.reset(env_ids))
-        self.episode_length_buf[env_ids] = 0
+        self.episode_length_buf.index_fill_(0, env_ids, 0)
         self.state_cache.clear()

@@ -118,8 +118,8 @@ class ActionManager:
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
         """A new episode starts with no previous action (what ``last_action`` observes is then zero)."""
-        self.action[env_ids] = 0.0
-        self.prev_action[env_ids] = 0.0
+        self.action.index_fill_(0, env_ids, 0.0)
+        self.prev_action.index_fill_(0, env_ids, 0.0)
         for term in self._terms:
             term.reset(env_ids)
         return {}

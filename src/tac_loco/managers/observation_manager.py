@@ -76,7 +76,7 @@ class HistoryBuffer:
         self._fresh_view = (num_envs,) + (1,) * (1 + len(frame_shape))
 
     def reset(self, env_ids: torch.Tensor) -> None:
-        self._fresh[env_ids] = True
+        self._fresh.index_fill_(0, env_ids, True)
 
     def append(self, frame: torch.Tensor) -> torch.Tensor:
         newest = frame.unsqueeze(1)

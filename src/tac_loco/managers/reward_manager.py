@@ -83,7 +83,7 @@ class RewardManager:
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
         means = self.episode_sums[env_ids].mean(dim=0)
         log = {f"Episode_Reward/{name}": means[index] for index, name in enumerate(self.term_names)}
-        self.episode_sums[env_ids] = 0.0
+        self.episode_sums.index_fill_(0, env_ids, 0.0)
         for term in self._terms:
             term.reset(env_ids)
         return log

@@ -112,6 +112,8 @@ class Simulation:
             "kd": wp.to_torch(self.model.joint_target_kd).clone(),
         }
         self._graph = None
+        self._pending_model_flags = 0
+        """``newton.ModelFlags`` of model arrays the setters changed since the solver was last told."""
 
     # ------------------------------------------------------------------ layout
     def _init_indices(self) -> None:
@@ -279,6 +281,7 @@ class Simulation:
 
     def step(self) -> None:
         """Advance one control step (``decimation`` physics substeps)."""
+        self.apply_model_changes()
         self._sync_targets()
         if not self.cfg.physics.use_graph:
             self._simulate()
@@ -318,6 +321,7 @@ class Simulation:
         ``root_pose`` is relative to each env's origin. The object is placed at the end effector of the new
         configuration with the gripper target closed ``initial_gripper_squeeze`` past the object's surface.
         """
+        self.apply_model_changes()
         env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
         if env_ids.numel() == 0:
             return
@@ -339,28 +343,40 @@ class Simulation:
         if root_vel is not None:
             qd[:, :6] = root_vel
         world_mask = torch.zeros(self.num_envs + 1, dtype=torch.bool, device=self.device)
-        world_mask[env_ids] = True
+        world_mask.index_fill_(0, env_ids, True)
         # Clears MuJoCo's warm start and applied-force buffers, which would carry a NaN past the reset.
         self.solver.reset(self.state, world_mask=wp.from_torch(world_mask), flags=0)
         self._joint_q[env_ids] = q
         self._joint_qd[env_ids] = qd
         mask = torch.zeros(self.num_envs * 2, dtype=torch.bool, device=self.device)
-        mask.view(self.num_envs, 2)[env_ids] = True
+        mask.view(self.num_envs, 2).index_fill_(0, env_ids, True)
         mask_wp = wp.from_torch(mask)
         newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
         self._joint_q[env_ids, self.object_coord : self.object_coord + 7] = self.data.body_pose[env_ids, self.ee_body]
-        self._joint_qd[env_ids, self.object_dof :] = 0.0
+        self._joint_qd[:, self.object_dof :].index_fill_(0, env_ids, 0.0)
         newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
         target = q[:, self.actuated_coords]
         target[:, self._gripper_index] = self.default_joint_pos[self._gripper_index]
         self.data.joint_target[env_ids] = target
-        self.data.object_wrench[env_ids] = 0.0
-        self.data.contact_force[env_ids] = 0.0
+        self.data.object_wrench.index_fill_(0, env_ids, 0.0)
+        self.data.contact_force.index_fill_(0, env_ids, 0.0)
         self.data.joint_torque[env_ids] = 0.0  # MuJoCo's last actuator forces, possibly NaN; recomputed next step
         if self.tactile is not None:
             self.tactile.sensor.reset(env_ids)
 
     # ------------------------------------------------------------------ per-env randomisation
+    def mark_model_changed(self, flags: int) -> None:
+        """Record that model arrays of ``flags`` (``newton.ModelFlags``) changed; the solver is told once, by
+        ``apply_model_changes``, since each notification re-converts the arrays of every world."""
+        self._pending_model_flags |= int(flags)
+
+    def apply_model_changes(self) -> None:
+        """Tell the solver about the recorded model changes; ``step`` and ``reset_envs`` call it first, so the
+        reset events of one env reset cost one notification together."""
+        if self._pending_model_flags:
+            flags, self._pending_model_flags = self._pending_model_flags, 0
+            self.solver.notify_model_changed(flags)
+
     def env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
         """(len(env_ids), len(names)) model shape indices of the named shapes in each of ``env_ids``."""
         if names not in self._local_shapes:
@@ -377,7 +393,7 @@ class Simulation:
         shapes = self.env_shapes(groups[group], env_ids).flatten()
         per_shape = torch.as_tensor(mu, device=self.device, dtype=torch.float32).repeat_interleave(len(groups[group]))
         wp.to_torch(self.model.shape_material_mu)[shapes] = per_shape
-        self.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+        self.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
     def set_body_mass_offset(self, env_ids: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
         """Add ``delta_kg`` to a body's nominal mass per env, scaling its inertia in proportion."""
@@ -391,8 +407,8 @@ class Simulation:
         wp.to_torch(self.model.body_inv_mass)[index] = 1.0 / mass
         inertia = self._nominal["body_inertia"][index] * (mass / nominal)[:, None, None]
         wp.to_torch(self.model.body_inertia)[index] = inertia
-        wp.to_torch(self.model.body_inv_inertia)[index] = torch.linalg.inv(inertia)
-        self.solver.notify_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
+        wp.to_torch(self.model.body_inv_inertia)[index] = torch.linalg.inv_ex(inertia).inverse  # no error sync
+        self.mark_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
 
     def set_pd_gain_scale(self, env_ids: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
         """Scale the nominal PD stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``) per env."""
@@ -405,7 +421,9 @@ class Simulation:
         per_dof = torch.as_tensor(scale, device=self.device, dtype=torch.float32).repeat_interleave(width)
         for key, array in (("ke", self.model.joint_target_ke), ("kd", self.model.joint_target_kd)):
             wp.to_torch(array)[dofs] = self._nominal[key][dofs] * per_dof
-        self.solver.notify_model_changed(newton.ModelFlags.JOINT_DOF_PROPERTIES)
+        # The force-only flag republishes the actuator gains; JOINT_DOF_PROPERTIES would also recompute MuJoCo's
+        # inertia-dependent constants (set_const: thousands of launches), which gains do not change.
+        self.mark_model_changed(newton.ModelFlags.JOINT_DOF_FORCE_PROPERTIES)
 
     def randomize_tactile(self, env_ids: torch.Tensor, generator: torch.Generator | None = None) -> None:
         """Draw each env's pad stiffness and penetration allowance and apply the stiffness to the pad contacts."""

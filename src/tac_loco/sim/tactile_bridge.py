@@ -121,7 +121,7 @@ class TactileBridge:
                                          sim.physics_dt)  # fmt: skip
         shapes = self._pad_shapes[env_ids]
         solref[shapes.flatten(), 0] = timeconst.repeat_interleave(NUM_FINGERS)
-        sim.solver.notify_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
+        sim.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
 
 def _sdf_params(cfg: ObjectCfg) -> list[float]:

@@ -195,7 +195,10 @@ class TactileSensor:
 
     def reset(self, env_ids: torch.Tensor | None = None) -> None:
         """Clear the maps of ``env_ids`` (all envs if None), so a new episode starts without stale contact."""
-        self.forces[slice(None) if env_ids is None else env_ids] = 0.0
+        if env_ids is None:
+            self.forces.zero_()
+        else:
+            self.forces.index_fill_(0, env_ids, 0.0)
 
     def randomize(self, env_ids: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
         """Draw pad stiffness and penetration allowance uniformly from the cfg ranges for ``env_ids`` (all if None)."""

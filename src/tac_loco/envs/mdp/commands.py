@@ -34,6 +34,6 @@ class UniformVelocityCommand(CommandTerm):
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
         mean_error = (self._error_sum[env_ids] / self._steps[env_ids].clamp(min=1.0).unsqueeze(1)).mean(dim=0)
-        self._error_sum[env_ids] = 0.0
-        self._steps[env_ids] = 0.0
+        self._error_sum.index_fill_(0, env_ids, 0.0)
+        self._steps.index_fill_(0, env_ids, 0.0)
         return {"error_lin_vel_x": mean_error[0], "error_ang_vel_z": mean_error[1]}

@@ -156,11 +156,11 @@ def _events(task: TacLocoTaskCfg) -> dict[str, EventTermCfg]:
                     "dynamic_range": task.gripper_dynamic_friction},
         ),  # fmt: skip
         "body_mass": EventTermCfg(
-            func=generic.randomize_body_mass, mode="reset",
+            func=generic.randomize_body_mass, mode="startup",
             params={"body": TRUNK_BODY, "delta_range": task.body_mass_offset},
         ),  # fmt: skip
         "ee_mass": EventTermCfg(
-            func=generic.randomize_body_mass, mode="reset", params={"body": EE_BODY, "delta_range": task.ee_mass_offset}
+            func=generic.randomize_body_mass, mode="startup", params={"body": EE_BODY, "delta_range": task.ee_mass_offset}
         ),
         "leg_gains": EventTermCfg(
             func=generic.randomize_pd_gains, mode="reset",

@@ -56,7 +56,7 @@ class EeTrajectoryCommand(CommandTerm):
         for axis, value_range in enumerate((x_range, y_range, z_range)):
             self.target[env_ids, axis] = torch.empty(count, device=device).uniform_(*value_range)
         self.duration[env_ids] = torch.empty(count, device=device).uniform_(*duration_range)
-        self.elapsed[env_ids] = 0.0
+        self.elapsed.index_fill_(0, env_ids, 0.0)
         self.command[env_ids] = self.start[env_ids]
 
     def update(self) -> None:
@@ -68,6 +68,6 @@ class EeTrajectoryCommand(CommandTerm):
 
     def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
         mean_error = (self._error_sum[env_ids] / self._steps[env_ids].clamp(min=1.0)).mean()
-        self._error_sum[env_ids] = 0.0
-        self._steps[env_ids] = 0.0
+        self._error_sum.index_fill_(0, env_ids, 0.0)
+        self._steps.index_fill_(0, env_ids, 0.0)
         return {"error_ee_position": mean_error}

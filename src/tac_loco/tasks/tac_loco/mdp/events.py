@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING
 
 import torch
@@ -39,14 +40,20 @@ def reset_arm_configuration(
     if unknown:
         raise ValueError(f"offset_range names unknown arm joints {sorted(unknown)}; allowed: {list(ARM_JOINTS)}")
     sim = env.sim
-    low = torch.zeros(len(ACTUATED_JOINTS), device=env.device)
-    high = torch.zeros_like(low)
-    for name, (lo, hi) in offset_range.items():
-        low[ACTUATED_JOINTS.index(name)], high[ACTUATED_JOINTS.index(name)] = lo, hi
+    low, high = _offset_bounds(tuple((k, tuple(v)) for k, v in sorted(offset_range.items())), env.device)
     offsets = low + (high - low) * torch.rand(len(env_ids), len(ACTUATED_JOINTS), device=env.device)
     joint_pos = sim.initial_joint_pos + offsets
     lower, upper = sim.joint_limits.unbind(-1)
     return {"joint_pos": joint_pos.clamp(lower, upper)}
+
+
+@functools.cache
+def _offset_bounds(offset_range: tuple[tuple[str, tuple[float, float]], ...], device: str) -> torch.Tensor:
+    """(2, NUM_ACTUATED) low and high offsets, made once per range: copying them to a GPU every reset would make
+    the host wait for it."""
+    ranges = dict(offset_range)
+    bounds = [ranges.get(name, (0.0, 0.0)) for name in ACTUATED_JOINTS]
+    return torch.tensor(bounds, dtype=torch.float32, device=device).T.contiguous()
 
 
 def randomize_tactile(env: ManagerBasedRlEnv, env_ids: torch.Tensor) -> None:

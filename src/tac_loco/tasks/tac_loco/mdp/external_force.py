@@ -124,6 +124,6 @@ class ObjectPullForce:
         self.stiffness[env_ids] = torch.empty(count, device=env.device).uniform_(*stiffness_range)
         self.damping[env_ids] = torch.empty(count, device=env.device).uniform_(*damping_range)
         self.threshold[env_ids] = torch.empty(count, device=env.device).uniform_(*threshold_range)
-        self._needs_anchor[env_ids] = 1
-        self._released[env_ids] = 0
-        self.force[env_ids] = 0.0
+        self._needs_anchor.index_fill_(0, env_ids, 1)
+        self._released.index_fill_(0, env_ids, 0)
+        self.force.index_fill_(0, env_ids, 0.0)

@@ -61,7 +61,7 @@ class FootTimers:
 
     def reset(self, env_ids: torch.Tensor) -> None:
         """A new episode starts with no swing or stance history (the first step then starts the clocks)."""
-        self.air_time[env_ids] = 0.0
-        self.contact_time[env_ids] = 0.0
-        self.last_air_time[env_ids] = 0.0
-        self.touchdown[env_ids] = False
+        self.air_time.index_fill_(0, env_ids, 0.0)
+        self.contact_time.index_fill_(0, env_ids, 0.0)
+        self.last_air_time.index_fill_(0, env_ids, 0.0)
+        self.touchdown.index_fill_(0, env_ids, False)

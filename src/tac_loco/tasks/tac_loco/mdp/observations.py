@@ -66,7 +66,7 @@ def grasp_forces(env: ManagerBasedRlEnv) -> torch.Tensor:
     """
     site = env.sim.tactile_site_pose()
     local = quat_apply_inverse(site[..., 3:7], -env.sim.data.pad_contact_force)
-    return local[..., [2, 0, 1]].reshape(env.num_envs, 6)
+    return local.roll(1, dims=-1).reshape(env.num_envs, 6)  # (x, y, z) -> (z, x, y) without a host index
 
 
 def tactile_maps(env: ManagerBasedRlEnv) -> torch.Tensor:

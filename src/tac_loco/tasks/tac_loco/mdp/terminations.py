@@ -93,10 +93,10 @@ class GraspMonitor:
         for key, value in per_env.items():
             self.last_episode[key][env_ids] = value
         metrics = {key: value.mean() for key, value in per_env.items()}
-        self.lost[env_ids] = False
-        self.time_since_loss[env_ids] = 0.0
-        self.progress_at_loss[env_ids] = 1.0
-        self._force_sum[env_ids] = 0.0
-        self._width_sum[env_ids] = 0.0
-        self._steps[env_ids] = 0.0
+        self.lost.index_fill_(0, env_ids, False)
+        self.time_since_loss.index_fill_(0, env_ids, 0.0)
+        self.progress_at_loss.index_fill_(0, env_ids, 1.0)
+        self._force_sum.index_fill_(0, env_ids, 0.0)
+        self._width_sum.index_fill_(0, env_ids, 0.0)
+        self._steps.index_fill_(0, env_ids, 0.0)
         return metrics
