@@ -1,0 +1,85 @@
+"""Training curve of a run: success rate and mean episode reward against the learning iteration, as a PNG.
+
+    python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
+
+Reads every tensorboard event file of the run directory, so a run resumed over several calls (one event file per
+call) gives one curve; where two files log the same iteration the later file wins. Resumed segments are marked.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: the figure is only written to a file
+import matplotlib.pyplot as plt  # noqa: E402
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
+
+SUCCESS_TAG = "Metrics/object_lost/success"
+REWARD_TAG = "Train/mean_reward"
+
+
+def _creation_time(event_file: Path) -> int:
+    """The Unix time tensorboard writes into the file's name (``events.out.tfevents.<time>.<host>...``), which
+    survives copying, unlike the file's mtime."""
+    return int(event_file.name.split(".")[3])
+
+
+def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[int, float]], list[int]]:
+    """Per tag, iteration -> value over all event files of ``run_dir`` (oldest file first), and the first
+    iteration of every file after the first (where a resumed call began)."""
+    files = sorted(run_dir.glob("events.out.tfevents.*"), key=_creation_time)
+    if not files:
+        raise FileNotFoundError(f"no tensorboard event files (events.out.tfevents.*) in {run_dir}")
+    series: dict[str, dict[int, float]] = {tag: {} for tag in tags}
+    segment_starts = []
+    for index, file in enumerate(files):
+        events = EventAccumulator(str(file), size_guidance={"scalars": 0})
+        events.Reload()
+        available = set(events.Tags()["scalars"])
+        missing = [tag for tag in tags if tag not in available]
+        if missing:
+            raise KeyError(f"{file} logs no {missing}; it has {sorted(available)}")
+        for tag in tags:
+            scalars = events.Scalars(tag)
+            series[tag].update({event.step: event.value for event in scalars})
+            if index > 0 and tag == tags[0] and scalars:
+                segment_starts.append(scalars[0].step)
+    return series, segment_starts
+
+
+def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> Path:
+    """Draw the run's success rate and mean reward; returns ``out``."""
+    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, REWARD_TAG))
+    figure, (success_axis, reward_axis) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
+    panels = ((success_axis, SUCCESS_TAG, "success rate"), (reward_axis, REWARD_TAG, "mean episode reward"))
+    for axis, tag, label in panels:
+        steps = sorted(series[tag])
+        axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2)
+        for start in segment_starts:
+            axis.axvline(start, color="0.6", linestyle=":", linewidth=1.0)
+        axis.set_ylabel(label)
+        axis.grid(alpha=0.3)
+    success_axis.set_ylim(0.0, 1.0)
+    reward_axis.set_xlabel("learning iteration")
+    figure.suptitle(title or run_dir.name)
+    figure.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(out, dpi=120)
+    plt.close(figure)
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir", type=Path, help="a run directory holding tensorboard event files")
+    parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    parser.add_argument("--title", default=None)
+    args = parser.parse_args(argv)
+    print(plot_training_curve(args.run_dir, args.out, args.title))
+
+
+if __name__ == "__main__":
+    main()
