@@ -19,7 +19,6 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from tac_loco.launch import make_task_env, resolve_device
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
 CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
@@ -27,7 +26,8 @@ CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
 
 def train(cfg: DictConfig) -> Path:
     """Run the configured training; returns the last checkpoint's path."""
-    from tac_loco.rl import export_policy, tac_loco_train_cfg
+    from tac_loco.rl import tac_loco_train_cfg
+    from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
 
     local_rank = int(os.environ.get("LOCAL_RANK", "0"))
@@ -69,10 +69,7 @@ def train(cfg: DictConfig) -> Path:
     runner.learn(num_learning_iterations=iterations, init_at_random_ep_len=fresh_start, max_seconds=max_seconds)
     checkpoint = run_dir / f"model_{runner.current_learning_iteration}.pt"
     if cfg.train.export and local_rank == 0:
-        scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
-        joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
-        default = dict(zip(ACTUATED_JOINTS, env.sim.default_joint_pos.tolist(), strict=True))
-        export_policy(runner, run_dir / "exported", action_scale=scale, default_joint_pos=default, joint_names=joints)
+        export_env_policy(runner, env, run_dir / "exported")
     return checkpoint
 
 

@@ -78,3 +78,22 @@ def test_time_budget_stops_after_one_iteration_with_a_final_checkpoint(tmp_path)
                                  "train.export=false"))  # fmt: skip
     assert stopped.name == "model_0.pt" and stopped.is_file()
     assert "env_state" in torch.load(stopped, weights_only=False)["infos"]
+
+
+def test_any_checkpoint_exports_a_policy_that_acts_like_it(tmp_path):
+    from tac_loco.export import export_checkpoint, main
+    from tac_loco.launch import make_task_env
+    from tac_loco.rl.checkpoint import load_inference_policy
+
+    checkpoint = train.train(config("train.max_iterations=1", f"train.log_dir={tmp_path}", "train.export=false"))
+    paths = export_checkpoint(checkpoint, tmp_path / "deploy")
+    assert sorted(p.name for p in paths.values()) == ["policy.json", "policy.onnx", "policy.pt"]
+    env = make_task_env("TacLoco-Go2-WX250s-Tactile-v0", num_envs=2, device="cpu", seed=1)
+    obs = env.get_observations()
+    with torch.inference_mode():
+        exported = load_inference_policy(paths["torchscript"], env)(obs)
+        trained = load_inference_policy(checkpoint, env)(obs)
+    assert torch.allclose(exported, trained, atol=1e-5)
+    assert json.loads(paths["spec"].read_text())["actions"]["joints"][-1] == "left_finger"
+    with pytest.raises(FileNotFoundError, match="nope.pt"):
+        main([str(tmp_path / "nope.pt")])

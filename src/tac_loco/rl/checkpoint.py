@@ -23,7 +23,9 @@ def load_inference_policy(path: Path, env) -> Policy:
     return _from_exported(scripted, path, env)
 
 
-def _from_training_checkpoint(path: Path, env) -> Policy:
+def runner_from_checkpoint(path: Path, env):
+    """A ``TacLocoRunner`` for ``env`` holding the actor (with its observation normalisation) of a training
+    checkpoint; the critic and optimizer are not needed to act or to export."""
     from tac_loco.rl.config import tac_loco_train_cfg
     from tac_loco.rl.runner import TacLocoRunner
 
@@ -33,7 +35,20 @@ def _from_training_checkpoint(path: Path, env) -> Policy:
     train_cfg = tac_loco_train_cfg(tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19)
     runner = TacLocoRunner(env, train_cfg, log_dir=None, device=env.device, run_config={})
     runner.load(str(path), load_cfg={"actor": True}, map_location=env.device)
-    policy = runner.get_inference_policy(device=env.device)
+    return runner
+
+
+def checkpoint_task_id(path: Path) -> str:
+    """The gymnasium id of the task a training checkpoint was trained on (from its saved run config)."""
+    checkpoint = torch.load(path, map_location="cpu", weights_only=False)
+    task = ((checkpoint.get("infos") or {}).get("config") or {}).get("task") if isinstance(checkpoint, dict) else None
+    if not task or "id" not in task:
+        raise ValueError(f"{str(path)!r} holds no run config with a task id (was it written by train.py?)")
+    return task["id"]
+
+
+def _from_training_checkpoint(path: Path, env) -> Policy:
+    policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)
     return lambda obs: policy(obs)
 
 

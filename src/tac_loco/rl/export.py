@@ -3,6 +3,8 @@
 The exported model takes one flat float32 vector per control step, [actor groups | tactile groups | history
 groups] in that order, and returns the raw actions; a 50 Hz controller turns them into joint targets as
 ``target = default_pose + scale * action`` in the joint order of the spec.
+
+From any training checkpoint (``train.py`` exports the last one itself): ``python -m tac_loco.export``.
 """
 
 from __future__ import annotations
@@ -123,3 +125,12 @@ def export_policy(
     }
     paths["spec"].write_text(json.dumps(spec, indent=2))
     return paths
+
+
+def export_env_policy(runner_or_policy: OnPolicyRunner | TacLocoActor, env, out_dir: str | Path) -> dict[str, Path]:
+    """``export_policy`` with the action mapping (joint order, scales, default pose) of ``env``'s action terms."""
+    scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
+    joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
+    default = dict(zip(ACTUATED_JOINTS, env.sim.default_joint_pos.tolist(), strict=True))
+    return export_policy(runner_or_policy, out_dir, action_scale=scale, default_joint_pos=default, joint_names=joints)
+
