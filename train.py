@@ -5,7 +5,8 @@
     python train.py task=tac_loco train.resume=logs/tac_loco/<run>/model_1.pt train.max_iterations=1
     python train.py task=tac_loco train.max_minutes=9                 # stop and checkpoint after 9 minutes
 
-Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per GPU, rsl_rl's multi-GPU PPO).
+Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per GPU, rsl_rl's multi-GPU PPO); with
+``sim.device=cpu`` the same ranks run on the CPU over gloo.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ def train(cfg: DictConfig) -> Path:
     from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
 
-    local_rank = int(os.environ.get("LOCAL_RANK", "0"))
+    local_rank, rank = int(os.environ.get("LOCAL_RANK", "0")), int(os.environ.get("RANK", "0"))
     device = resolve_device(cfg.sim.device)
     if device.startswith("cuda") and "WORLD_SIZE" in os.environ:
         device = f"cuda:{local_rank}"
@@ -41,7 +42,7 @@ def train(cfg: DictConfig) -> Path:
     if resume is not None and not resume.is_file():
         raise FileNotFoundError(f"train.resume={str(resume)!r} does not exist")
 
-    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + local_rank)
+    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     variant = cfg.task.name
     train_cfg = tac_loco_train_cfg(
         tactile="tactile" in env.get_observations().keys(),
@@ -59,7 +60,7 @@ def train(cfg: DictConfig) -> Path:
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
     if resume is not None:
         runner.resume(str(resume), fresh_envs=cfg.train.fresh_envs)
-    else:
+    elif rank == 0:  # other ranks write nothing (rsl_rl's logger is off there), so their clocks need not agree
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     print(f"train: {variant} ({cfg.task.id}), {num_envs} envs on {device}, {iterations} iterations from "
@@ -68,7 +69,7 @@ def train(cfg: DictConfig) -> Path:
     fresh_start = resume is None or cfg.train.fresh_envs
     runner.learn(num_learning_iterations=iterations, init_at_random_ep_len=fresh_start, max_seconds=max_seconds)
     checkpoint = run_dir / f"model_{runner.current_learning_iteration}.pt"
-    if cfg.train.export and local_rank == 0:
+    if cfg.train.export and rank == 0:
         export_env_policy(runner, env, run_dir / "exported")
     return checkpoint
 

@@ -23,7 +23,8 @@ class TacLocoRunner(OnPolicyRunner):
     optimizer state); the last checkpoint of a ``learn`` call also carries ``env_state`` (``tac_loco.envs.snapshot``).
 
     Interval checkpoints leave the env state out: it grows with the env count (about 113 KB per env for the tactile
-    task, 465 MB at 4096 envs) and only the checkpoint a run is resumed from needs it.
+    task, 465 MB at 4096 envs) and only the checkpoint a run is resumed from needs it. A distributed run's
+    checkpoints (written by rank 0) never hold it, since every rank simulates envs of its own.
     """
 
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str, run_config: dict[str, Any]) -> None:
@@ -58,6 +59,26 @@ class TacLocoRunner(OnPolicyRunner):
             self.logger.log = log
             self._learning_until = None
 
+    def _configure_multi_gpu(self) -> None:
+        """rsl_rl's rank set-up (NCCL, one GPU per rank) on CUDA; on the CPU the same ranks over gloo, so
+        ``torchrun`` runs the whole multi-GPU path (parameter broadcast, gradient and KL averaging) without a GPU."""
+        world_size = int(os.getenv("WORLD_SIZE", "1"))
+        if world_size == 1 or self.device != "cpu":
+            super()._configure_multi_gpu()
+            return
+        self.gpu_world_size, self.is_distributed = world_size, True
+        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+        self.gpu_global_rank = int(os.getenv("RANK", "0"))
+        if not 0 <= self.gpu_global_rank < world_size:
+            raise ValueError(f"RANK={self.gpu_global_rank} is outside WORLD_SIZE={world_size}")
+        self.cfg["multi_gpu"] = {
+            "global_rank": self.gpu_global_rank,
+            "local_rank": self.gpu_local_rank,
+            "world_size": world_size,
+        }
+        if not torch.distributed.is_initialized():
+            torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank, world_size=world_size)
+
     def _all_ranks_agree(self, spent: bool) -> bool:
         """True when any rank has spent its budget, so every rank leaves the loop at the same iteration."""
         if not self.is_distributed:
@@ -70,7 +91,8 @@ class TacLocoRunner(OnPolicyRunner):
         """rsl_rl saves every ``save_interval`` iterations inside its loop and once after it; the env state goes
         only into saves of the loop's last iteration (or outside ``learn``)."""
         extra = {"config": self.run_config, "learning_rate": self.alg.learning_rate}
-        if self._learning_until is None or self.current_learning_iteration >= self._learning_until:
+        final = self._learning_until is None or self.current_learning_iteration >= self._learning_until
+        if final and not self.is_distributed:
             extra["env_state"] = snapshot.capture(self.env)
         super().save(path, {**(infos or {}), **extra})
 
@@ -83,7 +105,12 @@ class TacLocoRunner(OnPolicyRunner):
         infos = self.load(path, map_location=self.device)
         if not infos or "learning_rate" not in infos:
             raise ValueError(f"train.resume={path!r} is not a tac-loco training checkpoint (no learning_rate in it)")
-        if "env_state" in infos:
+        if self.is_distributed and not fresh_envs:
+            raise ValueError(
+                f"train.resume={path!r} on {self.gpu_world_size} ranks: each rank simulates its own envs and a "
+                "checkpoint holds at most one env state, so pass train.fresh_envs=true (every env starts a new episode)"
+            )
+        if "env_state" in infos and not fresh_envs:
             snapshot.restore(self.env, infos["env_state"])
         elif not fresh_envs:
             raise ValueError(

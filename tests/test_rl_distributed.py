@@ -1,0 +1,83 @@
+"""Multi-process PPO on the CPU over gloo: the path ``torchrun`` takes on several GPUs, checked without one.
+
+Each rank starts from different parameters and sees different envs; rsl_rl broadcasts rank 0's parameters, averages
+gradients and KL, and all-reduces the observation normalisers, so after training every rank holds the same model,
+and that model differs from what rank 0 alone would have learnt from its own envs.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import pytest
+import torch
+import torch.distributed
+import torch.multiprocessing
+from test_rl_fake_env import FakeTwoGroupEnv
+from test_rl_ppo import small_cfg
+
+from tac_loco.rl.runner import TacLocoRunner
+
+WORLD_SIZE = 2
+ITERATIONS = 3  # iteration 0 adapts the history encoder; 1 and 2 are PPO updates with the adaptive learning rate
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _train(rank: int) -> dict[str, torch.Tensor]:
+    """One rank's run: its own initial parameters (torch seed) and its own envs (env seed)."""
+    torch.manual_seed(100 + rank)
+    env = FakeTwoGroupEnv(num_envs=4, seed=rank)
+    runner = TacLocoRunner(env, small_cfg(num_steps_per_env=4), log_dir=None, device="cpu", run_config={})
+    runner.learn(ITERATIONS)
+    return {**runner.alg.actor.state_dict(), "learning_rate": torch.tensor(runner.alg.learning_rate)}
+
+
+def _rank_main(rank: int, port: int, out_dir: Path) -> None:
+    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port), WORLD_SIZE=str(WORLD_SIZE), RANK=str(rank),
+                      LOCAL_RANK=str(rank))  # fmt: skip
+    torch.set_num_threads(1)
+    try:
+        torch.save(_train(rank), out_dir / f"rank{rank}.pt")
+    finally:
+        if torch.distributed.is_initialized():
+            torch.distributed.destroy_process_group()
+
+
+@pytest.fixture(scope="module")
+def ranks(tmp_path_factory) -> list[dict[str, torch.Tensor]]:
+    out_dir = tmp_path_factory.mktemp("ranks")
+    torch.multiprocessing.spawn(_rank_main, args=(_free_port(), out_dir), nprocs=WORLD_SIZE, join=True)
+    return [torch.load(out_dir / f"rank{rank}.pt") for rank in range(WORLD_SIZE)]
+
+
+def test_every_rank_ends_with_the_same_model(ranks) -> None:
+    first, second = ranks
+    assert first.keys() == second.keys()
+    for name in first:
+        assert torch.equal(first[name], second[name]), name
+
+
+def test_the_shared_model_learnt_from_every_ranks_envs(ranks, monkeypatch) -> None:
+    for variable in ("WORLD_SIZE", "RANK", "LOCAL_RANK"):
+        monkeypatch.delenv(variable, raising=False)
+    alone = _train(0)
+    differing = [name for name in alone if not torch.equal(alone[name], ranks[0][name])]
+    assert any("normalizer" in name for name in differing), differing
+    assert any(name.endswith("weight") for name in differing), differing
+
+
+def test_resuming_on_several_ranks_needs_fresh_envs(tmp_path) -> None:
+    runner = TacLocoRunner(FakeTwoGroupEnv(num_envs=4), small_cfg(), log_dir=None, device="cpu", run_config={})
+    runner.is_distributed, runner.gpu_world_size = True, WORLD_SIZE  # as on a torchrun rank; no process group needed
+    checkpoint = tmp_path / "model.pt"
+    runner.save(str(checkpoint))
+    assert "env_state" not in torch.load(checkpoint, weights_only=False)["infos"]
+    with pytest.raises(ValueError, match="on 2 ranks.*train.fresh_envs=true"):
+        runner.resume(str(checkpoint))
