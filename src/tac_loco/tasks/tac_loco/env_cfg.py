@@ -160,8 +160,9 @@ def _events(task: TacLocoTaskCfg) -> dict[str, EventTermCfg]:
             params={"body": TRUNK_BODY, "delta_range": task.body_mass_offset},
         ),  # fmt: skip
         "ee_mass": EventTermCfg(
-            func=generic.randomize_body_mass, mode="startup", params={"body": EE_BODY, "delta_range": task.ee_mass_offset}
-        ),
+            func=generic.randomize_body_mass, mode="startup",
+            params={"body": EE_BODY, "delta_range": task.ee_mass_offset},
+        ),  # fmt: skip
         "leg_gains": EventTermCfg(
             func=generic.randomize_pd_gains, mode="reset",
             params={"joint_group": "legs", "scale_range": task.leg_gain_scale},
