@@ -11,7 +11,6 @@ Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per G
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from tac_loco.launch import make_task_env, resolve_device
+from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
 CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
@@ -31,10 +30,8 @@ def train(cfg: DictConfig) -> Path:
     from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
 
-    local_rank, rank = int(os.environ.get("LOCAL_RANK", "0")), int(os.environ.get("RANK", "0"))
-    device = resolve_device(cfg.sim.device)
-    if device.startswith("cuda") and "WORLD_SIZE" in os.environ:
-        device = f"cuda:{local_rank}"
+    ranks = torchrun_ranks()
+    rank, device = ranks.rank, rank_device(cfg.sim.device, ranks)
     defaults = GPU_DEFAULTS if device.startswith("cuda") else CPU_DEFAULTS
     num_envs = cfg.env.num_envs or defaults["num_envs"]
     iterations = cfg.train.max_iterations or defaults["max_iterations"]

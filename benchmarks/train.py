@@ -1,9 +1,13 @@
 """Training throughput (rollout collection plus PPO update) of the TAC-LOCO policy: one JSON line on stdout.
 
     python benchmarks/train.py --num-envs 4096 --iterations 20 --device cuda:0
+    torchrun --nproc_per_node=2 benchmarks/train.py --num-envs 4096 --iterations 20 --device cuda
 
 Times whole iterations after ``--warmup`` untimed ones (graph capture, allocator, first kernels). Each iteration is
-24 env steps per env, then 5 epochs x 4 mini-batches of the two-stream PPO update.
+24 env steps per env, then 5 epochs x 4 mini-batches of the two-stream PPO update. Under ``torchrun`` every rank
+runs ``--num-envs`` envs on its own GPU (``cuda:<local rank>``; on the CPU over gloo) and rank 0 prints the line:
+``env_steps_per_s`` counts the steps of all ranks over the slowest rank's time; dividing it by ``world_size`` times
+the one-rank figure gives the scaling efficiency.
 """
 
 from __future__ import annotations
@@ -14,9 +18,10 @@ import sys
 import time
 
 import torch
+import torch.distributed
 
 from tac_loco.inspect import stdout_to_stderr
-from tac_loco.launch import make_task_env
+from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -25,46 +30,53 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--num-envs", type=int, default=4)
     parser.add_argument("--iterations", type=int, default=3, help="timed iterations")
     parser.add_argument("--warmup", type=int, default=1)
-    parser.add_argument("--device", default="cuda:0" if torch.cuda.is_available() else "cpu")
+    parser.add_argument("--device", default="auto", help="cpu, cuda:N, or auto; under torchrun, cuda means cuda:<rank>")
     args = parser.parse_args(argv)
+    ranks = torchrun_ranks()
+    device = rank_device(args.device, ranks)
 
     from tac_loco.rl import tac_loco_train_cfg
     from tac_loco.rl.runner import TacLocoRunner
 
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
-        env = make_task_env(args.task, args.num_envs, args.device, seed=0)
+        env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
         train_cfg = tac_loco_train_cfg(
             tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19, logger="tensorboard"
         )
-        runner = TacLocoRunner(env, train_cfg, log_dir=None, device=args.device, run_config={})
+        runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
         runner.learn(args.warmup)
-        _synchronize(args.device)
+        _synchronize(device, runner.is_distributed)
         start = time.perf_counter()
         runner.learn(args.iterations)
-        _synchronize(args.device)
+        _synchronize(device, runner.is_distributed)
         elapsed = time.perf_counter() - start
-    steps = args.num_envs * train_cfg["num_steps_per_env"] * args.iterations
+    steps = ranks.world_size * args.num_envs * train_cfg["num_steps_per_env"] * args.iterations
     result = {
         "benchmark": "train",
         "task": args.task,
-        "device": args.device,
-        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "device": device,
+        "device_name": torch.cuda.get_device_name(device) if device.startswith("cuda") else "cpu",
+        "world_size": ranks.world_size,
         "num_envs": args.num_envs,
         "iterations": args.iterations,
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),
     }
-    print(json.dumps(result), flush=True)
-    print(f"train benchmark: {result['env_steps_per_s']} env-steps/s", file=sys.stderr)
+    if ranks.rank == 0:
+        print(json.dumps(result), flush=True)
+        print(f"train benchmark: {result['env_steps_per_s']} env-steps/s", file=sys.stderr)
     return result
 
 
-def _synchronize(device: str) -> None:
+def _synchronize(device: str, distributed: bool) -> None:
+    """Wait for the GPU and, with several ranks, for every rank: the timed span ends with the slowest one."""
     if device.startswith("cuda"):
         torch.cuda.synchronize(device)
+    if distributed:
+        torch.distributed.barrier()
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 import pytest
+from ranks import spawn_ranks
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -30,3 +31,15 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
     assert len(printed) == 1 and json.loads(printed[0]) == result
     assert keys <= set(result) and result["env_steps_per_s"] > 0
+
+
+def _train_benchmark_rank(rank: int) -> dict:
+    return load("train").main(["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"])
+
+
+def test_train_benchmark_counts_every_ranks_steps(tmp_path) -> None:
+    results = spawn_ranks(_train_benchmark_rank, 2, tmp_path)
+    assert [result["world_size"] for result in results] == [2, 2]
+    first = results[0]
+    steps_of_all_ranks = 2 * first["num_envs"] * 24 * first["iterations"]
+    assert first["env_steps_per_s"] == pytest.approx(steps_of_all_ranks / first["iteration_s"], rel=1e-3)

@@ -7,14 +7,9 @@ and that model differs from what rank 0 alone would have learnt from its own env
 
 from __future__ import annotations
 
-import os
-import socket
-from pathlib import Path
-
 import pytest
 import torch
-import torch.distributed
-import torch.multiprocessing
+from ranks import spawn_ranks
 from test_rl_fake_env import FakeTwoGroupEnv
 from test_rl_ppo import small_cfg
 
@@ -22,12 +17,6 @@ from tac_loco.rl.runner import TacLocoRunner
 
 WORLD_SIZE = 2
 ITERATIONS = 3  # iteration 0 adapts the history encoder; 1 and 2 are PPO updates with the adaptive learning rate
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 def _train(rank: int) -> dict[str, torch.Tensor]:
@@ -39,22 +28,9 @@ def _train(rank: int) -> dict[str, torch.Tensor]:
     return {**runner.alg.actor.state_dict(), "learning_rate": torch.tensor(runner.alg.learning_rate)}
 
 
-def _rank_main(rank: int, port: int, out_dir: Path) -> None:
-    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port), WORLD_SIZE=str(WORLD_SIZE), RANK=str(rank),
-                      LOCAL_RANK=str(rank))  # fmt: skip
-    torch.set_num_threads(1)
-    try:
-        torch.save(_train(rank), out_dir / f"rank{rank}.pt")
-    finally:
-        if torch.distributed.is_initialized():
-            torch.distributed.destroy_process_group()
-
-
 @pytest.fixture(scope="module")
 def ranks(tmp_path_factory) -> list[dict[str, torch.Tensor]]:
-    out_dir = tmp_path_factory.mktemp("ranks")
-    torch.multiprocessing.spawn(_rank_main, args=(_free_port(), out_dir), nprocs=WORLD_SIZE, join=True)
-    return [torch.load(out_dir / f"rank{rank}.pt") for rank in range(WORLD_SIZE)]
+    return spawn_ranks(_train, WORLD_SIZE, tmp_path_factory.mktemp("ranks"))
 
 
 def test_every_rank_ends_with_the_same_model(ranks) -> None:

@@ -1,6 +1,9 @@
-"""Shared by train.py and play.py: device resolution and building a registered task."""
+"""Shared by train.py, play.py and the benchmarks: device and rank resolution, building a registered task."""
 
 from __future__ import annotations
+
+import os
+from typing import NamedTuple
 
 import gymnasium
 import torch
@@ -11,6 +14,33 @@ def resolve_device(device: str) -> str:
     """``auto`` picks ``cuda:0`` when both torch and Warp see a GPU, else ``cpu``; other names pass through."""
     if device == "auto":
         return "cuda:0" if torch.cuda.is_available() and wp.is_cuda_available() else "cpu"
+    return device
+
+
+class Ranks(NamedTuple):
+    """This process's place in a ``torchrun`` job (rank 0 of 1 outside one)."""
+
+    rank: int
+    local_rank: int
+    world_size: int
+
+
+def torchrun_ranks() -> Ranks:
+    """Read from the variables ``torchrun`` sets; a rank outside the world is an error, not a silent default."""
+    ranks = Ranks(*(int(os.environ.get(name, default)) for name, default in
+                    (("RANK", "0"), ("LOCAL_RANK", "0"), ("WORLD_SIZE", "1"))))  # fmt: skip
+    if not (0 <= ranks.rank < ranks.world_size and 0 <= ranks.local_rank < ranks.world_size):
+        raise ValueError(
+            f"RANK={ranks.rank} and LOCAL_RANK={ranks.local_rank} must lie in [0, WORLD_SIZE={ranks.world_size})"
+        )
+    return ranks
+
+
+def rank_device(device: str, ranks: Ranks) -> str:
+    """The resolved device, moved to ``cuda:<local rank>`` when several ranks share a host's GPUs."""
+    device = resolve_device(device)
+    if device.startswith("cuda") and ranks.world_size > 1:
+        return f"cuda:{ranks.local_rank}"
     return device
 
 

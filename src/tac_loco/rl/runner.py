@@ -12,6 +12,7 @@ import torch.distributed
 from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.envs import snapshot
+from tac_loco.launch import torchrun_ranks
 
 
 class _TimeBudgetSpent(Exception):
@@ -62,22 +63,15 @@ class TacLocoRunner(OnPolicyRunner):
     def _configure_multi_gpu(self) -> None:
         """rsl_rl's rank set-up (NCCL, one GPU per rank) on CUDA; on the CPU the same ranks over gloo, so
         ``torchrun`` runs the whole multi-GPU path (parameter broadcast, gradient and KL averaging) without a GPU."""
-        world_size = int(os.getenv("WORLD_SIZE", "1"))
-        if world_size == 1 or self.device != "cpu":
+        ranks = torchrun_ranks()
+        if ranks.world_size == 1 or self.device != "cpu":
             super()._configure_multi_gpu()
             return
-        self.gpu_world_size, self.is_distributed = world_size, True
-        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
-        self.gpu_global_rank = int(os.getenv("RANK", "0"))
-        if not 0 <= self.gpu_global_rank < world_size:
-            raise ValueError(f"RANK={self.gpu_global_rank} is outside WORLD_SIZE={world_size}")
-        self.cfg["multi_gpu"] = {
-            "global_rank": self.gpu_global_rank,
-            "local_rank": self.gpu_local_rank,
-            "world_size": world_size,
-        }
+        self.is_distributed = True
+        self.gpu_global_rank, self.gpu_local_rank, self.gpu_world_size = ranks
+        self.cfg["multi_gpu"] = dict(global_rank=ranks.rank, local_rank=ranks.local_rank, world_size=ranks.world_size)
         if not torch.distributed.is_initialized():
-            torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank, world_size=world_size)
+            torch.distributed.init_process_group(backend="gloo", rank=ranks.rank, world_size=ranks.world_size)
 
     def _all_ranks_agree(self, spent: bool) -> bool:
         """True when any rank has spent its budget, so every rank leaves the loop at the same iteration."""
