@@ -93,8 +93,8 @@ class TacLocoRunner(OnPolicyRunner):
     def resume(self, path: str, fresh_envs: bool = False) -> None:
         """Load a checkpoint of this run's config and continue after its last iteration.
 
-        Its env state makes the continuation bit-exact; ``fresh_envs`` continues from a checkpoint without one
-        (an interval checkpoint) with the learner's state restored and every env starting a new episode.
+        Its env state makes the continuation bit-exact; ``fresh_envs`` restores the learner only and every env
+        starts a new episode, which a checkpoint without env state (an interval or a multi-rank one) needs.
         """
         infos = self.load(path, map_location=self.device)
         if not infos or "learning_rate" not in infos:
