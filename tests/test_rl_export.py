@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 
+import gymnasium
 import numpy as np
 import pytest
 import torch
 from onnx.reference import ReferenceEvaluator
 from test_rl_fake_env import FakeTwoGroupEnv
 
+from tac_loco.envs.registry import make_env
 from tac_loco.rl import TacLocoActor, export_policy, tac_loco_train_cfg
+from tac_loco.rl.export import export_env_policy
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
+from tac_loco.tasks.tac_loco import TASK_IDS
 
 
 def _trained_looking_actor(tactile: bool, gripper: bool) -> tuple[TacLocoActor, FakeTwoGroupEnv]:
@@ -60,3 +65,56 @@ def test_export_rejects_a_mismatched_action_mapping(tmp_path) -> None:
     actor, _ = _trained_looking_actor(tactile=False, gripper=True)
     with pytest.raises(ValueError, match="Default pose"):
         export_policy(actor, tmp_path, action_scale=0.25, default_joint_pos=[0.0] * 18)
+
+
+def _term_value(env, term: dict) -> torch.Tensor:
+    """One term as a robot-side controller would compute it from the spec: func(env, **params), clip, scale."""
+    module, qualname = term["func"].split(":")
+    value = getattr(importlib.import_module(module), qualname)(env, **term["params"])
+    if term["clip"] is not None:
+        value = value.clamp(*term["clip"])
+    return value * term["scale"]
+
+
+def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
+    """Following policy.json term by term (histories included) reproduces the actor's input over 15 steps."""
+    cfg = gymnasium.spec(TASK_IDS["tactile"]).kwargs["env_cfg_factory"]()
+    for group in cfg.observations.values():
+        group.enable_corruption = False  # training-time noise, not part of the deployed input
+    env = make_env(lambda: cfg, num_envs=2, device="cpu")
+    train_cfg = tac_loco_train_cfg()
+    actor_cfg = {k: v for k, v in train_cfg["actor"].items() if k != "class_name"}
+    actor = TacLocoActor(env.get_observations(), train_cfg["obs_groups"], "actor", env.num_actions, **actor_cfg)
+    actor.eval()
+    paths = export_env_policy(actor, env, tmp_path)
+    spec = json.loads(paths["spec"].read_text())
+    assert spec["input"]["tactile"]["grid"] == [12, 32] and spec["input"]["tactile"]["update_hz"] == 100.0
+    segments = spec["input"]["segments"]
+    terms = [term for segment in segments for term in segment["terms"]]
+    assert [t["name"] for t in terms if t["group"] == "history"][0] == "base_ang_vel"
+    assert {t["history_length"] for t in terms if t["group"] == "history"} == {10}
+    scripted = torch.jit.load(str(paths["torchscript"]))
+
+    obs, _ = env.reset()
+    history: dict[tuple[str, str], list[torch.Tensor]] = {}
+    for step in range(15):
+        if step > 0:
+            obs, _, dones, _ = env.step(torch.zeros(env.num_envs, env.num_actions))
+            assert not dones.any()
+        pieces, offset = [], 0
+        for term in terms:
+            value = _term_value(env, term)
+            if term["history_length"] > 0:
+                frames = history.setdefault((term["group"], term["name"]), [value] * term["history_length"])
+                frames.append(value)
+                del frames[0]
+                value = torch.stack(frames, dim=1)
+            assert term["offset"] == offset and list(value.shape[1:]) == term["shape"], term["name"]
+            pieces.append(value.reshape(env.num_envs, -1))
+            offset += pieces[-1].shape[1]
+        rebuilt = torch.cat(pieces, dim=1)
+        trained_on = torch.cat([obs[g] for segment in segments for g in segment["groups"]], dim=1)
+        torch.testing.assert_close(rebuilt, trained_on, rtol=0.0, atol=0.0)
+    assert (obs["tactile"] > 0).any()  # the grasp is felt, so the taxel part of the input was compared too
+    with torch.no_grad():
+        torch.testing.assert_close(scripted(rebuilt), actor(obs))

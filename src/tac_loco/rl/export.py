@@ -10,6 +10,7 @@ From any training checkpoint (``train.py`` exports the last one itself): ``pytho
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,9 +19,14 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.rl.models import DeployPolicy, TacLocoActor
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, TAXEL_GRID, TAXEL_PITCH
 
 CONTROL_HZ = 50
+TERM_PROCESSING = (
+    "each term: func(env, **params), clamped to clip, times scale; a term with history_length H > 0 fills "
+    "shape [H, ...] with its last H values, oldest first (the first value after a reset fills all H), flattened "
+    "term by term"
+)
 
 
 def _actor_of(runner_or_policy: OnPolicyRunner | TacLocoActor) -> TacLocoActor:
@@ -40,8 +46,49 @@ def _normalization(module: torch.nn.Module) -> dict[str, Any] | None:
     }
 
 
-def observation_spec(actor: TacLocoActor) -> list[dict[str, Any]]:
-    """The flat input vector segment by segment: name, observation groups, offset, size, normalisation."""
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return repr(value)
+
+
+def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
+    """Per observation group of ``env``, its terms in the order they are concatenated, with what a controller on
+    the robot must reproduce: the function and its params, clip then scale, and the history (offsets are within
+    the group). Noise is left out: it is a training-time corruption."""
+    manager = env.observation_manager
+    groups = {}
+    for group_name, shapes in manager.term_shapes.items():
+        group_cfg, offset, terms = manager.cfg[group_name], 0, []
+        for name, shape in shapes.items():
+            term_cfg = group_cfg.terms[name]
+            history = group_cfg.history_length if group_cfg.history_length is not None else term_cfg.history_length
+            terms.append(
+                {
+                    "name": name,
+                    "func": f"{term_cfg.func.__module__}:{term_cfg.func.__qualname__}",
+                    "params": _jsonable(term_cfg.params),
+                    "offset": offset,
+                    "shape": list(shape),
+                    "clip": list(term_cfg.clip) if term_cfg.clip is not None else None,
+                    "scale": term_cfg.scale,
+                    "history_length": history,
+                }
+            )
+            offset += math.prod(shape)
+        groups[group_name] = terms
+    return groups
+
+
+def observation_spec(
+    actor: TacLocoActor, group_terms: Mapping[str, list[dict[str, Any]]] | None = None
+) -> list[dict[str, Any]]:
+    """The flat input vector segment by segment: name, observation groups, offset, size, normalisation; with
+    ``group_terms`` (``env_observation_terms``) also every term, its offset made absolute."""
     segments = [
         ("proprio_commands", actor.obs_groups, actor.obs_dim, actor.obs_normalizer),
         ("tactile", actor.tactile_groups, actor.tactile_dim, None),
@@ -51,15 +98,23 @@ def observation_spec(actor: TacLocoActor) -> list[dict[str, Any]]:
     for name, groups, dim, normalizer in segments:
         if dim == 0:
             continue
-        spec.append(
-            {
-                "name": name,
-                "groups": groups,
-                "offset": offset,
-                "dim": dim,
-                "normalization": _normalization(normalizer) if normalizer is not None else None,
-            }
-        )
+        segment = {
+            "name": name,
+            "groups": groups,
+            "offset": offset,
+            "dim": dim,
+            "normalization": _normalization(normalizer) if normalizer is not None else None,
+        }
+        if group_terms is not None:
+            segment["terms"], group_offset = [], offset
+            for group in groups:
+                terms = group_terms[group]
+                segment["terms"] += [{**t, "group": group, "offset": group_offset + t["offset"]} for t in terms]
+                group_offset += sum(math.prod(t["shape"]) for t in terms)
+            if group_offset - offset != dim:
+                raise ValueError(f"segment {name!r}: the env's terms of {groups} give {group_offset - offset} dims, "
+                                 f"the policy takes {dim}")  # fmt: skip
+        spec.append(segment)
         offset += dim
     return spec
 
@@ -70,12 +125,16 @@ def export_policy(
     action_scale: float | Sequence[float],
     default_joint_pos: Mapping[str, float] | Sequence[float],
     joint_names: Sequence[str] | None = None,
+    group_terms: Mapping[str, list[dict[str, Any]]] | None = None,
+    tactile: Mapping[str, Any] | None = None,
 ) -> dict[str, Path]:
     """Write ``policy.pt`` (TorchScript), ``policy.onnx`` and ``policy.json`` to ``out_dir``; return their paths.
 
     ``joint_names`` is the action order, by default the first ``num_actions`` of ``ACTUATED_JOINTS`` (legs, arm,
     then gripper: 18 actions leave the gripper out). ``action_scale`` is one value or one per joint,
-    ``default_joint_pos`` a joint -> angle mapping or a sequence in action order.
+    ``default_joint_pos`` a joint -> angle mapping or a sequence in action order. ``group_terms``
+    (``env_observation_terms``) adds the per-term layout of the input to the spec, ``tactile`` (``tactile_spec``)
+    the taxel ordering and normalisation.
     """
     actor = _actor_of(runner_or_policy)
     num_actions = sum(actor.head_outputs)
@@ -112,7 +171,9 @@ def export_policy(
             "name": model.input_names[0],
             "dim": model.input_size,
             "dtype": "float32",
-            "segments": observation_spec(actor),
+            "segments": observation_spec(actor, group_terms),
+            "term_processing": TERM_PROCESSING,
+            "tactile": tactile,
         },
         "output": {"name": model.output_names[0], "dim": num_actions, "dtype": "float32"},
         "actions": {
@@ -127,10 +188,32 @@ def export_policy(
     return paths
 
 
+def tactile_spec(env) -> dict[str, Any] | None:
+    """How the robot's two taxel arrays become the tactile input (None without a sensor); docs/tactile.md has the
+    axes of each pad."""
+    if env.sim.tactile is None:
+        return None
+    cfg = env.sim.tactile.sensor.cfg
+    return {
+        "fingers": ["left", "right"],
+        "grid": list(TAXEL_GRID),
+        "pitch_m": TAXEL_PITCH,
+        "order": "left pad then right pad, each (12, 32) row-major: row i along the sensor's +y, column j along +x",
+        "update_hz": round(1.0 / cfg.update_period, 6),
+        "normalization": {
+            "rule": "per pad frame F (N): F / f_ref if max(F) < tau, else F / max(F); clipped to [0, 1]",
+            "f_ref": cfg.f_ref,
+            "tau": cfg.tau,
+        },
+    }
+
+
 def export_env_policy(runner_or_policy: OnPolicyRunner | TacLocoActor, env, out_dir: str | Path) -> dict[str, Path]:
-    """``export_policy`` with the action mapping (joint order, scales, default pose) of ``env``'s action terms."""
+    """``export_policy`` with the action mapping (joint order, scales, default pose) of ``env``'s action terms, the
+    per-term layout of its observations and its tactile sensor's ordering and normalisation."""
     scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
     joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
     default = dict(zip(ACTUATED_JOINTS, env.sim.default_joint_pos.tolist(), strict=True))
-    return export_policy(runner_or_policy, out_dir, action_scale=scale, default_joint_pos=default, joint_names=joints)
+    return export_policy(runner_or_policy, out_dir, action_scale=scale, default_joint_pos=default, joint_names=joints,
+                         group_terms=env_observation_terms(env), tactile=tactile_spec(env))  # fmt: skip
 
