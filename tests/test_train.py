@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from ranks import spawn_ranks
 
 import train
 
@@ -97,3 +98,18 @@ def test_any_checkpoint_exports_a_policy_that_acts_like_it(tmp_path):
     assert json.loads(paths["spec"].read_text())["actions"]["joints"][-1] == "left_finger"
     with pytest.raises(FileNotFoundError, match="nope.pt"):
         main([str(tmp_path / "nope.pt")])
+
+
+def _train_rank(rank: int, log_dir: Path) -> str:
+    return str(train.train(config("env.num_envs=2", "train.max_iterations=1", f"train.log_dir={log_dir}")))
+
+
+def test_two_ranks_on_the_cpu_write_one_run_from_rank_zero(tmp_path):
+    """torchrun's path through train.py: envs seeded per rank, rank 0 alone writes the run (stamped by its clock)."""
+    log_dir = tmp_path / "logs"
+    checkpoints = [Path(path) for path in spawn_ranks(_train_rank, 2, tmp_path, log_dir)]
+    run_dirs = list((log_dir / "tac_loco").iterdir())
+    assert run_dirs == [checkpoints[0].parent] and checkpoints[0].name == "model_0.pt"
+    saved = torch.load(checkpoints[0], weights_only=False)
+    assert "env_state" not in saved["infos"]  # each rank has its own envs
+    assert (run_dirs[0] / "config.yaml").is_file() and (run_dirs[0] / "exported" / "policy.json").is_file()
