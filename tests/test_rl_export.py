@@ -70,7 +70,8 @@ def test_export_rejects_a_mismatched_action_mapping(tmp_path) -> None:
 def _term_value(env, term: dict) -> torch.Tensor:
     """One term as a robot-side controller would compute it from the spec: func(env, **params), clip, scale."""
     module, qualname = term["func"].split(":")
-    value = getattr(importlib.import_module(module), qualname)(env, **term["params"])
+    params = {key: tuple(value) if isinstance(value, list) else value for key, value in term["params"].items()}
+    value = getattr(importlib.import_module(module), qualname)(env, **params)
     if term["clip"] is not None:
         value = value.clamp(*term["clip"])
     return value * term["scale"]
@@ -93,6 +94,8 @@ def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
     terms = [term for segment in segments for term in segment["terms"]]
     assert [t["name"] for t in terms if t["group"] == "history"][0] == "base_ang_vel"
     assert {t["history_length"] for t in terms if t["group"] == "history"} == {10}
+    joint_pos = next(t for t in terms if t["name"] == "joint_pos")
+    assert joint_pos["params"]["joint_names"] == list(ACTUATED_JOINTS)  # the default joint order is spelled out
     scripted = torch.jit.load(str(paths["torchscript"]))
 
     obs, _ = env.reset()

@@ -9,6 +9,7 @@ From any training checkpoint (``train.py`` exports the last one itself): ``pytho
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -56,10 +57,22 @@ def _jsonable(value: Any) -> Any:
     return repr(value)
 
 
+def _params_with_defaults(func: Any, params: Mapping[str, Any]) -> dict[str, Any]:
+    """A function term's params with the defaults it runs with (e.g. the joint order of joint terms) filled in."""
+    if inspect.isclass(func):
+        return dict(params)
+    defaults = {
+        name: parameter.default
+        for name, parameter in inspect.signature(func).parameters.items()
+        if parameter.default is not inspect.Parameter.empty
+    }
+    return {**defaults, **params}
+
+
 def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
     """Per observation group of ``env``, its terms in the order they are concatenated, with what a controller on
-    the robot must reproduce: the function and its params, clip then scale, and the history (offsets are within
-    the group). Noise is left out: it is a training-time corruption."""
+    the robot must reproduce: the function and its params (defaults included), clip then scale, and the history
+    (offsets are within the group). Noise is left out: it is a training-time corruption."""
     manager = env.observation_manager
     groups = {}
     for group_name, shapes in manager.term_shapes.items():
@@ -71,7 +84,7 @@ def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
                 {
                     "name": name,
                     "func": f"{term_cfg.func.__module__}:{term_cfg.func.__qualname__}",
-                    "params": _jsonable(term_cfg.params),
+                    "params": _jsonable(_params_with_defaults(term_cfg.func, term_cfg.params)),
                     "offset": offset,
                     "shape": list(shape),
                     "clip": list(term_cfg.clip) if term_cfg.clip is not None else None,
