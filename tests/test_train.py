@@ -105,7 +105,7 @@ def _train_rank(rank: int, log_dir: Path) -> str:
 
 
 def test_two_ranks_on_the_cpu_write_one_run_from_rank_zero(tmp_path):
-    """torchrun's path through train.py: envs seeded per rank, rank 0 alone writes the run (stamped by its clock)."""
+    """torchrun's path through train.py: rank 0 alone writes the run directory, its checkpoint and the export."""
     log_dir = tmp_path / "logs"
     checkpoints = [Path(path) for path in spawn_ranks(_train_rank, 2, tmp_path, log_dir)]
     run_dirs = list((log_dir / "tac_loco").iterdir())

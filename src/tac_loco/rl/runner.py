@@ -99,17 +99,19 @@ class TacLocoRunner(OnPolicyRunner):
         infos = self.load(path, map_location=self.device)
         if not infos or "learning_rate" not in infos:
             raise ValueError(f"train.resume={path!r} is not a tac-loco training checkpoint (no learning_rate in it)")
-        if self.is_distributed and not fresh_envs:
-            raise ValueError(
-                f"train.resume={path!r} on {self.gpu_world_size} ranks: each rank simulates its own envs and a "
-                "checkpoint holds at most one env state, so pass train.fresh_envs=true (every env starts a new episode)"
-            )
-        if "env_state" in infos and not fresh_envs:
+        if not fresh_envs:
+            if self.is_distributed:
+                raise ValueError(
+                    f"train.resume={path!r} on {self.gpu_world_size} ranks: each rank simulates its own envs and a "
+                    "checkpoint holds at most one env state, so pass train.fresh_envs=true (every env starts a new "
+                    "episode)"
+                )
+            if "env_state" not in infos:
+                raise ValueError(
+                    f"train.resume={path!r} holds no env state (only a run's last checkpoint does), so it cannot "
+                    "continue bit for bit; pass train.fresh_envs=true to continue it with every env starting a new "
+                    "episode"
+                )
             snapshot.restore(self.env, infos["env_state"])
-        elif not fresh_envs:
-            raise ValueError(
-                f"train.resume={path!r} holds no env state (only a run's last checkpoint does), so it cannot continue "
-                "bit for bit; pass train.fresh_envs=true to continue it with every env starting a new episode"
-            )
         self.alg.learning_rate = infos["learning_rate"]
         self.current_learning_iteration += 1  # rsl_rl stores the index of the last finished iteration
