@@ -82,6 +82,7 @@ def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
     cfg = gymnasium.spec(TASK_IDS["tactile"]).kwargs["env_cfg_factory"]()
     for group in cfg.observations.values():
         group.enable_corruption = False  # training-time noise, not part of the deployed input
+    cfg.observations["policy"].terms["last_action"].func = "tac_loco.envs.mdp.observations:last_action"  # by name
     env = make_env(lambda: cfg, num_envs=2, device="cpu")
     train_cfg = tac_loco_train_cfg()
     actor_cfg = {k: v for k, v in train_cfg["actor"].items() if k != "class_name"}
@@ -94,6 +95,8 @@ def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
     terms = [term for segment in segments for term in segment["terms"]]
     assert [t["name"] for t in terms if t["group"] == "history"][0] == "base_ang_vel"
     assert {t["history_length"] for t in terms if t["group"] == "history"} == {10}
+    last_action = next(t for t in terms if t["name"] == "last_action")
+    assert last_action["func"] == "tac_loco.envs.mdp.observations:last_action"
     joint_pos = next(t for t in terms if t["name"] == "joint_pos")
     assert joint_pos["params"]["joint_names"] == list(ACTUATED_JOINTS)  # the default joint order is spelled out
     scripted = torch.jit.load(str(paths["torchscript"]))

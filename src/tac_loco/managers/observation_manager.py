@@ -131,6 +131,11 @@ class ObservationManager:
                 self.term_shapes[group_name][term.name] = tuple(shape)
 
     @property
+    def terms(self) -> dict[str, list[Term]]:
+        """Per group, its terms bound to the env, in concatenation order."""
+        return self._terms
+
+    @property
     def group_dims(self) -> dict[str, tuple[int, ...] | dict[str, tuple[int, ...]]]:
         """Per group, the (D,) of a concatenated group or the dict of term shapes."""
         return {

@@ -41,6 +41,11 @@ class Term:
     call: Callable[..., Any]
     instance: object | None
 
+    @property
+    def func(self) -> Callable[..., Any] | type:
+        """What the config names, resolved (a ``"module:attribute"`` string imported): the function or the class."""
+        return self.call if self.instance is None else type(self.instance)
+
     def __call__(self, *args: Any) -> Any:
         return self._guarded("", self.call, *args, **self.cfg.params)
 

@@ -75,16 +75,16 @@ def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
     (offsets are within the group). Noise is left out: it is a training-time corruption."""
     manager = env.observation_manager
     groups = {}
-    for group_name, shapes in manager.term_shapes.items():
+    for group_name, group_terms in manager.terms.items():
         group_cfg, offset, terms = manager.cfg[group_name], 0, []
-        for name, shape in shapes.items():
-            term_cfg = group_cfg.terms[name]
+        for term in group_terms:
+            term_cfg, shape = term.cfg, manager.term_shapes[group_name][term.name]
             history = group_cfg.history_length if group_cfg.history_length is not None else term_cfg.history_length
             terms.append(
                 {
-                    "name": name,
-                    "func": f"{term_cfg.func.__module__}:{term_cfg.func.__qualname__}",
-                    "params": _jsonable(_params_with_defaults(term_cfg.func, term_cfg.params)),
+                    "name": term.name,
+                    "func": f"{term.func.__module__}:{term.func.__qualname__}",
+                    "params": _jsonable(_params_with_defaults(term.func, term_cfg.params)),
                     "offset": offset,
                     "shape": list(shape),
                     "clip": list(term_cfg.clip) if term_cfg.clip is not None else None,
