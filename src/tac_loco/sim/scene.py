@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import warp as wp
@@ -31,6 +32,9 @@ class PhysicsCfg:
     contact_gap: float = 0.005
     ground_friction: float = 0.8
     use_graph: bool = True
+    solver_options: dict[str, Any] = field(default_factory=dict)
+    """Further ``SolverMuJoCo`` keyword arguments (e.g. ``{"solver": "cg", "ls_tolerance": 0.01}``), for option
+    sweeps (``benchmarks/physics.py --solver-option``); empty keeps Newton's defaults."""
     warn_on_iteration_limits: bool = False
     """Print mujoco_warp's warnings when a step hits the solver or line-search iteration cap. Off by default: the
     caps are a deliberate speed trade-off. Capacity overflows (contacts, constraints) are always reported."""

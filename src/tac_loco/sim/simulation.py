@@ -87,6 +87,7 @@ class Simulation:
             enable_multiccd=cfg.physics.enable_multiccd,
             nconmax=cfg.physics.nconmax,
             njmax=cfg.physics.njmax,
+            **cfg.physics.solver_options,
         )
         if not cfg.physics.warn_on_iteration_limits:
             options = self.solver.mjw_model.opt
