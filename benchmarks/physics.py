@@ -4,6 +4,12 @@
 
 ``env_steps_per_s`` counts control steps (``decimation`` physics substeps each) times envs; ``physics_steps_per_s``
 counts substeps times envs. The timed loop replays the captured graph with zero targets changes, as in training.
+
+Option sweeps: ``--physics FIELD=VALUE`` sets a ``PhysicsCfg`` field, ``--solver-option KEY=VALUE`` passes a further
+``SolverMuJoCo`` keyword, ``--mjw-option KEY=VALUE`` sets a MuJoCo Warp ``opt`` field after the solver is built
+(values are parsed as JSON, else kept as strings). ``grasp_drift_mm`` (the largest change of the object-to-EE
+distance over the timed steps) and ``held_fraction`` (envs whose object stays within 5 cm of the EE) tell whether
+an option still holds the grasp; ``gpu_memory_gb`` is the peak of torch's and Warp's allocations.
 """
 
 from __future__ import annotations
@@ -25,21 +31,30 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--object", default="cylinder", help="object shape")
     parser.add_argument("--no-graph", action="store_true", help="launch kernels one by one instead of a graph")
     parser.add_argument("--tactile", action="store_true", help="include the 100 Hz taxel update in the step")
+    parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE", help="PhysicsCfg field")
+    parser.add_argument("--solver-option", action="append", default=[], metavar="KEY=VALUE", help="SolverMuJoCo kwarg")
+    parser.add_argument("--mjw-option", action="append", default=[], metavar="KEY=VALUE", help="mjw_model.opt field")
     args = parser.parse_args(argv)
 
     from tac_loco.sim import ObjectCfg, PhysicsCfg, SceneCfg, Simulation
     from tac_loco.tactile import TactileSensorCfg
 
     wp.config.log_level = wp.LOG_WARNING
+    physics = _physics_cfg(PhysicsCfg(use_graph=not args.no_graph), args.physics)
+    physics.solver_options = dict(_parse_assignment(item) for item in args.solver_option)
     cfg = SceneCfg(
         num_envs=args.num_envs,
         device=args.device,
-        physics=PhysicsCfg(use_graph=not args.no_graph),
+        physics=physics,
         object=ObjectCfg(shape=args.object, size=_default_size(args.object)),
         tactile=TactileSensorCfg() if args.tactile else None,
     )
     start = time.perf_counter()
     sim = Simulation(cfg)
+    for key, value in map(_parse_assignment, args.mjw_option):
+        if not hasattr(sim.solver.mjw_model.opt, key):
+            raise SystemExit(f"--mjw-option {key!r} is not a field of mujoco_warp's Option")
+        setattr(sim.solver.mjw_model.opt, key, value)
     wp.synchronize_device(args.device)
     build_s = time.perf_counter() - start
 
@@ -51,6 +66,7 @@ def main(argv: list[str] | None = None) -> dict:
     for _ in range(5):
         sim.step()
     wp.synchronize_device(args.device)
+    grasp_distance = _grasp_distance(sim)
     start = time.perf_counter()
     for step in range(args.steps):
         sim.step()
@@ -58,6 +74,7 @@ def main(argv: list[str] | None = None) -> dict:
             print(f"step {step}/{args.steps}", file=sys.stderr, flush=True)
     wp.synchronize_device(args.device)
     elapsed = time.perf_counter() - start
+    final_distance = _grasp_distance(sim)
 
     result = {
         "benchmark": "physics",
@@ -74,9 +91,47 @@ def main(argv: list[str] | None = None) -> dict:
         "env_steps_per_s": round(args.num_envs * args.steps / elapsed, 1),
         "physics_steps_per_s": round(args.num_envs * args.steps * sim.decimation / elapsed, 1),
         "nonfinite_envs": int(sim.nonfinite_envs().sum()),
+        "grasp_drift_mm": round(1000.0 * float((final_distance - grasp_distance).abs().max()), 3),
+        "held_fraction": round(float((final_distance < 0.05).float().mean()), 4),
+        "gpu_memory_gb": _gpu_memory_gb(args.device),
+        "physics": {item.split("=", 1)[0]: _parse_assignment(item)[1] for item in args.physics},
+        "solver_options": physics.solver_options,
+        "mjw_options": dict(_parse_assignment(item) for item in args.mjw_option),
     }
     print(json.dumps(result), flush=True)
     return result
+
+
+def _parse_assignment(item: str) -> tuple[str, object]:
+    """``KEY=VALUE`` with VALUE read as JSON (numbers, true/false, lists) or else kept as a string."""
+    if "=" not in item:
+        raise SystemExit(f"{item!r} is not KEY=VALUE")
+    key, text = item.split("=", 1)
+    try:
+        return key, json.loads(text)
+    except json.JSONDecodeError:
+        return key, text
+
+
+def _physics_cfg(cfg, assignments: list[str]):
+    fields = set(vars(cfg))
+    for key, value in map(_parse_assignment, assignments):
+        if key not in fields:
+            raise SystemExit(f"--physics {key!r} is not a PhysicsCfg field; allowed: {sorted(fields)}")
+        setattr(cfg, key, value)
+    return cfg
+
+
+def _grasp_distance(sim) -> torch.Tensor:
+    """(N,) distance between the object and the end-effector body (m)."""
+    return (sim.data.object_pose[:, :3] - sim.data.body_pose[:, sim.ee_body, :3]).norm(dim=1)
+
+
+def _gpu_memory_gb(device: str) -> float | None:
+    if not device.startswith("cuda"):
+        return None
+    free, total = torch.cuda.mem_get_info(device)
+    return round((total - free) / 2**30, 3)
 
 
 def _default_size(shape: str) -> tuple[float, ...]:

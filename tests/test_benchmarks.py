@@ -42,4 +42,7 @@ def test_train_benchmark_counts_every_ranks_steps(tmp_path) -> None:
     assert [result["world_size"] for result in results] == [2, 2]
     first = results[0]
     steps_of_all_ranks = 2 * first["num_envs"] * 24 * first["iterations"]
-    assert first["env_steps_per_s"] == pytest.approx(steps_of_all_ranks / first["iteration_s"], rel=1e-3)
+    # Both figures are rounded (env-steps/s to 0.1, seconds to 1e-4): allow exactly their rounding errors.
+    rate, seconds = first["env_steps_per_s"], first["iteration_s"] * first["iterations"]
+    rounding = 0.05 * seconds + rate * 0.5e-4 * first["iterations"]
+    assert abs(rate * seconds - steps_of_all_ranks) <= rounding + 1e-6 * steps_of_all_ranks

@@ -28,9 +28,23 @@ def test_resumed_segments_merge_with_the_later_file_winning(tmp_path):
     assert Image.open(out).size[0] > 400
 
 
-def test_missing_scalar_and_missing_files_are_reported(tmp_path):
+def test_missing_event_files_are_reported(tmp_path):
     with pytest.raises(FileNotFoundError, match="no tensorboard event files"):
         read_scalars(tmp_path, (SUCCESS_TAG,))
-    write_segment(tmp_path, range(2), success=0.1, tags=(REWARD_TAG,))
-    with pytest.raises(KeyError, match="Metrics/object_lost/success"):
-        read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))
+
+
+def test_a_resumed_segment_without_finished_episodes_adds_nothing(tmp_path):
+    write_segment(tmp_path, range(0, 3), success=0.3)
+    write_segment(tmp_path, range(3, 5), success=0.0, tags=("Loss/learning_rate",))  # no episode ended in it
+    write_segment(tmp_path, range(5, 7), success=0.5)
+    series, starts = read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))
+    assert sorted(series[SUCCESS_TAG]) == [0, 1, 2, 5, 6] and starts == [5]
+    assert Image.open(plot_training_curve(tmp_path, tmp_path / "curve.png")).size[0] > 400
+
+
+def test_a_short_run_that_logged_no_episode_still_plots(tmp_path):
+    write_segment(tmp_path, range(2), success=0.0, tags=("Loss/learning_rate",))
+    series, _ = read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))
+    assert series == {SUCCESS_TAG: {}, REWARD_TAG: {}}
+    plot_training_curve(tmp_path, tmp_path / "curve.png")
+    assert Image.open(tmp_path / "curve.png").size[0] > 400

@@ -39,7 +39,8 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
     except BaseException as error:
         temporary_path.unlink(missing_ok=True)
         if isinstance(error, OSError) and not isinstance(error, AtomicWriteError):
-            raise AtomicWriteError(f"writing {str(target)!r} failed ({error}); the previous file is unchanged") from error
+            message = f"writing {str(target)!r} failed ({error}); the previous file is unchanged"
+            raise AtomicWriteError(message) from error
         raise
 
 

@@ -4,6 +4,9 @@
 
 Reads every tensorboard event file of the run directory, so a run resumed over several calls (one event file per
 call) gives one curve; where two files log the same iteration the later file wins. Resumed segments are marked.
+A segment that logged no episode yet (rsl_rl writes the episode scalars only once an episode has finished, so a
+short or freshly resumed call may have none) adds nothing to that scalar; a scalar no file has is drawn as an empty
+panel that says so, rather than failing.
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ matplotlib.use("Agg")  # headless: the figure is only written to a file
 import matplotlib.pyplot as plt  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
+from tac_loco.utils.atomic import atomic_path  # noqa: E402
+
 SUCCESS_TAG = "Metrics/object_lost/success"
 REWARD_TAG = "Train/mean_reward"
 
@@ -29,7 +34,7 @@ def _creation_time(event_file: Path) -> int:
 
 def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[int, float]], list[int]]:
     """Per tag, iteration -> value over all event files of ``run_dir`` (oldest file first), and the first
-    iteration of every file after the first (where a resumed call began)."""
+    logged iteration of every file after the first (where a resumed call began)."""
     files = sorted(run_dir.glob("events.out.tfevents.*"), key=_creation_time)
     if not files:
         raise FileNotFoundError(f"no tensorboard event files (events.out.tfevents.*) in {run_dir}")
@@ -39,14 +44,15 @@ def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[i
         events = EventAccumulator(str(file), size_guidance={"scalars": 0})
         events.Reload()
         available = set(events.Tags()["scalars"])
-        missing = [tag for tag in tags if tag not in available]
-        if missing:
-            raise KeyError(f"{file} logs no {missing}; it has {sorted(available)}")
+        first_steps = []
         for tag in tags:
+            if tag not in available:
+                continue
             scalars = events.Scalars(tag)
             series[tag].update({event.step: event.value for event in scalars})
-            if index > 0 and tag == tags[0] and scalars:
-                segment_starts.append(scalars[0].step)
+            first_steps += [scalars[0].step] if scalars else []
+        if index > 0 and first_steps:
+            segment_starts.append(min(first_steps))
     return series, segment_starts
 
 
@@ -58,6 +64,9 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
     for axis, tag, label in panels:
         steps = sorted(series[tag])
         axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2)
+        if not steps:
+            axis.text(0.5, 0.5, f"{tag} not logged yet (no episode has finished)", ha="center", va="center",
+                      transform=axis.transAxes, color="0.4")
         for start in segment_starts:
             axis.axvline(start, color="0.6", linestyle=":", linewidth=1.0)
         axis.set_ylabel(label)
@@ -67,7 +76,8 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
     figure.suptitle(title or run_dir.name)
     figure.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(out, dpi=120)
+    with atomic_path(out) as temporary:
+        figure.savefig(temporary, dpi=120, format="png")
     plt.close(figure)
     return out
 
