@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import os
+import sys
+from pathlib import Path
 from typing import NamedTuple
 
 import gymnasium
@@ -52,8 +56,68 @@ def task_ids() -> list[str]:
     return sorted(task_id for task_id, spec in gymnasium.registry.items() if spec.entry_point is make_env)
 
 
+WARM_CACHE_MODULES = 150
+"""Compiled Warp modules for one device above which the kernel cache counts as warm: the tactile task loads about
+200 (Newton, MuJoCo Warp, ours); a cold cache means minutes of compilation before the first step."""
+
+
+def _cuda_driver_loadable() -> bool:
+    for name in ("libcuda.so", "libcuda.so.1", "nvcuda.dll"):
+        try:
+            ctypes.CDLL(name)
+        except OSError:
+            continue
+        return True
+    return False
+
+
+@contextlib.contextmanager
+def _stderr_silenced():
+    """Silence file descriptor 2 (native code prints there, past Python's ``sys.stderr``)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def init_warp() -> None:
+    """Initialise Warp quietly: on a machine without an NVIDIA driver Warp's native start-up warns that GPU
+    execution is unavailable, which is noise for a CPU run; Warp's banner and per-module load lines go too.
+    Idempotent: Warp initialises once."""
+    wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
+    if _cuda_driver_loadable():
+        wp.init()
+        return
+    with _stderr_silenced():
+        wp.init()
+
+
+def kernel_cache_notice(device: str) -> str | None:
+    """A line for the user when Warp's kernel cache holds few compiled modules for ``device``'s kind (a first run
+    on this machine compiles them: minutes), else None."""
+    init_warp()
+    suffixes = (".o",) if device == "cpu" else (".cubin", ".ptx")
+    cache = Path(wp.config.kernel_cache_dir)
+    compiled = sum(1 for path in cache.glob("*/*") if path.suffix in suffixes) if cache.is_dir() else 0
+    if compiled >= WARM_CACHE_MODULES:
+        return None
+    duration = "1.5-3 minutes on a 2-core CPU" if device == "cpu" else "about 3 minutes on a fresh GPU machine"
+    return (
+        f"compiling Warp kernels for {device} on first use ({compiled} modules cached in {cache}): usually "
+        f"{duration}; later runs load them from the cache"
+    )
+
+
 def make_task_env(task_id: str, num_envs: int, device: str, seed: int | None = None):
-    """Build the ``ManagerBasedRlEnv`` of a registered task id."""
+    """Build the ``ManagerBasedRlEnv`` of a registered task id; says so first when kernels must be compiled."""
+    notice = kernel_cache_notice(device)
+    if notice is not None:
+        print(notice, file=sys.stderr, flush=True)
     known = task_ids()
     if task_id not in known:
         raise ValueError(f"task id {task_id!r} is not registered; allowed: {known}")
