@@ -2,7 +2,8 @@
 task configs on it, for fast manager and env tests.
 
 Joints relax toward their targets; the base sinks when the mean leg target is far below the default pose, so tests
-can cause a base-height failure. ``poison(env_ids)`` makes envs non-finite. Setters record what they were given.
+can cause a base-height failure. ``poison(env_ids)`` makes envs non-finite. Resets record their env mask, setters
+what they were given (an (N,) mask and N values).
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class FakeSimulation:
         self.step_count = 0
         self.reset_calls: list[torch.Tensor] = []
         self.setter_calls: list[tuple[str, torch.Tensor, str, torch.Tensor]] = []
-        self.reset_envs(torch.arange(n, device=device))
+        self.reset_masked(torch.ones(n, dtype=torch.bool, device=device))
         self.reset_calls.clear()
 
     def step(self) -> None:
@@ -84,23 +85,36 @@ class FakeSimulation:
         data.foot_contact_force[..., 2] = 40.0
         self.step_count += 1
 
-    def reset_envs(
+    def reset_envs(self, env_ids: torch.Tensor, **state: torch.Tensor | None) -> None:
+        mask = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device).index_fill_(0, env_ids, True)
+        rows = {}
+        for name, value in state.items():
+            if value is not None:
+                rows[name] = torch.zeros(self.num_envs, *value.shape[1:], device=self.device)
+                rows[name][env_ids] = value
+        self.reset_masked(mask, **rows)
+
+    def reset_masked(
         self,
-        env_ids: torch.Tensor,
+        env_mask: torch.Tensor,
         joint_pos: torch.Tensor | None = None,
         joint_vel: torch.Tensor | None = None,
         root_pose: torch.Tensor | None = None,
         root_vel: torch.Tensor | None = None,
     ) -> None:
-        data = self.data
-        self.reset_calls.append(env_ids.clone())
+        data, rows = self.data, env_mask[:, None]
+        self.reset_calls.append(env_mask.clone())
         default_root = torch.tensor([0.0, 0.0, NOMINAL_TRUNK_HEIGHT, 0.0, 0.0, 0.0, 1.0], device=self.device)
-        data.joint_pos[env_ids] = self.default_joint_pos if joint_pos is None else joint_pos
-        data.joint_vel[env_ids] = 0.0 if joint_vel is None else joint_vel
-        data.joint_target[env_ids] = data.joint_pos[env_ids]
-        data.joint_torque[env_ids] = 0.0
-        data.root_pose[env_ids] = default_root if root_pose is None else root_pose
-        data.root_vel[env_ids] = 0.0 if root_vel is None else root_vel
+        new = {
+            "joint_pos": self.default_joint_pos.expand_as(data.joint_pos) if joint_pos is None else joint_pos,
+            "joint_vel": torch.zeros_like(data.joint_vel) if joint_vel is None else joint_vel,
+            "root_pose": default_root.expand_as(data.root_pose) if root_pose is None else root_pose,
+            "root_vel": torch.zeros_like(data.root_vel) if root_vel is None else root_vel,
+        }
+        for name, value in new.items():
+            torch.where(rows, value, getattr(data, name), out=getattr(data, name))
+        torch.where(rows, data.joint_pos, data.joint_target, out=data.joint_target)
+        data.joint_torque.masked_fill_(rows, 0.0)
 
     def nonfinite_envs(self) -> torch.Tensor:
         data = self.data
@@ -110,14 +124,14 @@ class FakeSimulation:
         self.data.joint_pos[env_ids] = float("nan")
         self.data.root_pose[env_ids] = float("nan")
 
-    def set_friction(self, env_ids: torch.Tensor, group: str, mu: torch.Tensor) -> None:
-        self.setter_calls.append(("friction", env_ids.clone(), group, mu.clone()))
+    def set_friction(self, env_mask: torch.Tensor, group: str, mu: torch.Tensor) -> None:
+        self.setter_calls.append(("friction", env_mask.clone(), group, mu.clone()))
 
-    def set_body_mass_offset(self, env_ids: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
-        self.setter_calls.append(("mass", env_ids.clone(), body, delta_kg.clone()))
+    def set_body_mass_offset(self, env_mask: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
+        self.setter_calls.append(("mass", env_mask.clone(), body, delta_kg.clone()))
 
-    def set_pd_gain_scale(self, env_ids: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
-        self.setter_calls.append(("gains", env_ids.clone(), joint_group, scale.clone()))
+    def set_pd_gain_scale(self, env_mask: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
+        self.setter_calls.append(("gains", env_mask.clone(), joint_group, scale.clone()))
 
 
 def small_env_cfg(**overrides: object) -> ManagerBasedRlEnvCfg:

@@ -45,7 +45,7 @@ class HeldCommand(CommandTerm):
         super().__init__(cfg, env)
         self.command = torch.zeros(env.num_envs, cfg.params["dim"])
 
-    def resample(self, env_ids: torch.Tensor, dim: int) -> None:
+    def resample(self, env_mask: torch.Tensor, dim: int) -> None:
         pass
 
 

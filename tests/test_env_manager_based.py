@@ -37,9 +37,9 @@ class TracedSim(FakeSimulation):
         TRACE.append("sim.step")
         super().step()
 
-    def reset_envs(self, env_ids, **state):
-        TRACE.append("sim.reset_envs")
-        super().reset_envs(env_ids, **state)
+    def reset_masked(self, env_mask, **state):
+        TRACE.append("sim.reset")
+        super().reset_masked(env_mask, **state)
 
 
 class TracedAction(JointPositionAction):
@@ -53,7 +53,7 @@ class TracedCommand(CommandTerm):
         super().__init__(cfg, env)
         self.command = torch.zeros(env.num_envs, 1)
 
-    def resample(self, env_ids):
+    def resample(self, env_mask):
         TRACE.append("command.resample")
 
     def update(self):
@@ -96,7 +96,7 @@ def test_step_order():
     env.step(zero_actions(env))
     assert TRACE == [
         "actions", "sim.step", "terminations", "rewards",
-        "curriculum", "event.reset", "sim.reset_envs", "command.resample",
+        "curriculum", "event.reset", "sim.reset", "command.resample",
         "command.update", "event.interval", "observations",
     ]  # fmt: skip
     TRACE.clear()

@@ -46,7 +46,8 @@ def test_random_actions_give_finite_observations_and_resets(env):
 def test_exploded_env_is_reset_and_reported(env):
     env.sim.data.joint_vel[1] = 1e6  # past physics.max_joint_speed: the sim reports it as exploded
     obs, reward, dones, extras = env.step(torch.zeros(2, env.num_actions))
-    assert dones[1] and extras["log"]["Sim/nonfinite_env_ids"].tolist() == [1]
+    assert dones[1] and env.termination_manager.term_dones[:, -2].tolist() == [False, True]  # the nonfinite column
+    assert extras["log"]["Episode_Termination/nonfinite"].item() > 0.0
     assert torch.isfinite(reward).all() and all(torch.isfinite(obs[g]).all() for g in obs.keys())
     assert not env.sim.nonfinite_envs().any()
 

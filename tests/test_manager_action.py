@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch
 from fakes import FakeSimulation, make_fake_env, small_env_cfg
@@ -61,8 +62,22 @@ def test_non_contiguous_joint_selection():
 
 def test_wrong_action_shape_is_rejected():
     env = make_fake_env(2)
-    with pytest.raises(ValueError, match=r"action must have shape \(2, 19\), got \(2, 18\)"):
+    with pytest.raises(ValueError, match=r"action must have shape \(num_envs, num_actions\) = \(2, 19\), got \(2, 18\)"):
         env.step(torch.zeros(2, 18))
+    with pytest.raises(ValueError, match=r"= \(2, 19\), got \(19,\)"):
+        env.step(env.single_action_space.sample())
+    with pytest.raises(TypeError, match="action must be a torch.Tensor or a numpy array, got list"):
+        env.step([[0.0] * 19] * 2)
+
+
+def test_numpy_actions_are_converted_to_float32_on_the_device():
+    env = make_fake_env(2)
+    action = env.action_space.sample()
+    assert action.dtype == np.float32 and action.shape == (2, 19)
+    env.step(action)
+    assert torch.equal(env.action_manager.action, torch.from_numpy(action))
+    env.step(action.astype(np.float64))
+    assert env.action_manager.action.dtype == torch.float32
 
 
 def test_reset_clears_last_actions_of_reset_envs_only():
@@ -70,6 +85,6 @@ def test_reset_clears_last_actions_of_reset_envs_only():
     env.step(torch.ones(3, 19))
     env.step(torch.full((3, 19), 2.0))
     manager = env.action_manager
-    manager.reset(torch.tensor([1]))
+    manager.reset(torch.tensor([False, True, False]))
     assert manager.action[:, 0].tolist() == [2.0, 0.0, 2.0]
     assert manager.prev_action[:, 0].tolist() == [1.0, 0.0, 1.0]

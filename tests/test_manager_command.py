@@ -8,6 +8,7 @@ from fakes import FakeSimulation, small_env_cfg, stop_env_at, zero_actions
 
 from tac_loco.envs import ManagerBasedRlEnv, mdp
 from tac_loco.managers import (
+    CommandManager,
     CommandTerm,
     CommandTermCfg,
     ObservationGroupCfg,
@@ -15,6 +16,7 @@ from tac_loco.managers import (
     TermCfgError,
     TerminationTermCfg,
 )
+from tac_loco.utils.masked import masked_mean
 
 
 class CountingCommand(CommandTerm):
@@ -24,27 +26,29 @@ class CountingCommand(CommandTerm):
         super().__init__(cfg, env)
         self.command = torch.zeros(env.num_envs, 2)
 
-    def resample(self, env_ids, increment: float = 1.0):
-        self.command[env_ids, 0] += increment
+    def resample(self, env_mask, increment: float = 1.0):
+        self.command[:, 0] += increment * env_mask
 
     def update(self):
         self.command[:, 1] += 1.0
 
-    def reset(self, env_ids):
-        return {"updates": self.command[env_ids, 1].mean()}
+    def reset(self, env_mask):
+        return {"updates": masked_mean(self.command[:, 1], env_mask)}
 
 
 def build(commands, num_envs=3, **overrides) -> ManagerBasedRlEnv:
     return ManagerBasedRlEnv(small_env_cfg(commands=commands, **overrides), sim=FakeSimulation(num_envs))
 
 
-def test_resampled_on_timer_and_at_reset():
+@pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
+def test_resampled_on_timer_and_at_reset(host_checks):
     stop = {"stop": TerminationTermCfg(func=stop_env_at, params={"env_id": 1, "step": 2})}
     env = build(
         {"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.06, 0.06))},
         terminations=stop,
         episode_length_s=10.0,
     )
+    env.host_checks = host_checks
     command = env.command_manager.get_command("count")
     assert command[:, 0].tolist() == [1.0, 1.0, 1.0]
     _, _, _, extras = env.step(zero_actions(env))
@@ -103,17 +107,21 @@ def test_uniform_velocity_command_in_range_and_observed():
     assert extras["log"]["Metrics/base_velocity/error_lin_vel_x"].item() == pytest.approx(0.45, abs=0.05)
 
 
-def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch):
+@pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
+def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch, host_checks):
     env = build({"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.1, 0.2))},
                 episode_length_s=10.0)  # fmt: skip
+    env.host_checks = host_checks
     manager = env.command_manager
     checks = []
-    original = torch.Tensor.nonzero
-    monkeypatch.setattr(torch.Tensor, "nonzero", lambda self, *a, **k: checks.append(1) or original(self, *a, **k))
+    original = CommandManager._resample
+    monkeypatch.setattr(CommandManager, "_resample", lambda *a: checks.append(1) or original(*a))
     for _ in range(20):
         env.step(zero_actions(env))
         assert manager._earliest_due["count"] <= int(manager._due_step["count"].min())
     command = manager.get_command("count")
     assert (command[:, 0] >= 1 + 20 // 10).all()  # resampled every 5-10 steps
-    timer_checks = sum(checks) - 20  # the env's own reset check runs every step
-    assert 0 < timer_checks < 20
+    # The masked path also resamples at every step's reset (all-False masks here: no episode ends).
+    timer_checks = sum(checks) - (0 if host_checks else 20)
+    # The first timer can be due at step 4 (0.1 s at dt 0.02, less one for float32 draws): no check before it.
+    assert 0 < timer_checks <= 20 - 3

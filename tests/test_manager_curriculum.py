@@ -9,8 +9,8 @@ from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.managers import CurriculumTermCfg, TerminationTermCfg
 
 
-def harder_each_reset(env, env_ids, seen: list):
-    seen.append((env_ids.tolist(), len(env.sim.reset_calls)))
+def harder_each_reset(env, env_mask, seen: list):
+    seen.append((env_mask.nonzero().flatten().tolist(), len(env.sim.reset_calls)))
     return torch.tensor(float(len(seen)))
 
 
@@ -28,7 +28,7 @@ def test_curriculum_sees_reset_envs_before_the_sim_reset_and_is_logged():
 
 
 def test_no_state_no_log():
-    curriculum = {"quiet": CurriculumTermCfg(func=lambda env, env_ids: None)}
+    curriculum = {"quiet": CurriculumTermCfg(func=lambda env, env_mask: None)}
     env = ManagerBasedRlEnv(small_env_cfg(curriculum=curriculum), sim=FakeSimulation(2))
     for _ in range(env.max_episode_length):
         _, _, dones, extras = env.step(zero_actions(env))

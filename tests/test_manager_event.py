@@ -10,15 +10,17 @@ from tac_loco.envs import ManagerBasedRlEnv, mdp
 from tac_loco.managers import EventTermCfg, TermError, TerminationTermCfg
 
 
-def record(env, env_ids, calls: list, tag: str) -> None:
-    calls.append((tag, env.common_step_counter, env_ids.tolist()))
+def record(env, env_mask, calls: list, tag: str) -> None:
+    if env_mask.any():  # the masked path also calls with all-False masks, which must do nothing
+        calls.append((tag, env.common_step_counter, env_mask.nonzero().flatten().tolist()))
 
 
 def build(events: dict[str, EventTermCfg], num_envs: int = 3, **overrides) -> ManagerBasedRlEnv:
     return ManagerBasedRlEnv(small_env_cfg(events=events, **overrides), sim=FakeSimulation(num_envs))
 
 
-def test_startup_once_reset_for_reset_envs_only():
+@pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
+def test_startup_once_reset_for_reset_envs_only(host_checks):
     calls: list = []
     events = {
         "boot": EventTermCfg(func=record, mode="startup", params={"calls": calls, "tag": "startup"}),
@@ -26,6 +28,7 @@ def test_startup_once_reset_for_reset_envs_only():
     }
     stop = {"stop": TerminationTermCfg(func=stop_env_at, params={"env_id": 2, "step": 2})}
     env = build(events, terminations=stop, episode_length_s=10.0)
+    env.host_checks = host_checks
     assert calls == [("startup", 0, [0, 1, 2]), ("reset", 0, [0, 1, 2])]
     for _ in range(3):
         env.step(zero_actions(env))
@@ -48,19 +51,25 @@ def test_reset_event_state_goes_into_one_simulation_reset():
 
 
 def test_reset_event_state_is_checked():
-    def bad_key(env, env_ids):
-        return {"joint_angle": torch.zeros(len(env_ids), 19)}
+    def bad_key(env, env_mask):
+        return {"joint_angle": torch.zeros(env.num_envs, 19)}
 
-    def joints(env, env_ids):
-        return {"joint_pos": env.sim.default_joint_pos.expand(len(env_ids), -1)}
+    def joints(env, env_mask):
+        return {"joint_pos": env.sim.default_joint_pos.expand(env.num_envs, -1)}
+
+    def one_row(env, env_mask):
+        return {"joint_pos": env.sim.default_joint_pos.expand(1, -1)}
 
     with pytest.raises(TermError, match=r"event term 'bad' must return None or a dict with keys from \['joint_pos'"):
         build({"bad": EventTermCfg(func=bad_key, mode="reset")})
     with pytest.raises(TermError, match=r"event term 'second' sets \['joint_pos'\] that an earlier reset event"):
         build({"first": EventTermCfg(func=joints, mode="reset"), "second": EventTermCfg(func=joints, mode="reset")})
+    with pytest.raises(TermError, match=r"event term 'short' must return one row per env \(3\) for \['joint_pos'\]"):
+        build({"short": EventTermCfg(func=one_row, mode="reset")})
 
 
-def test_interval_fires_on_each_envs_timer_and_restarts_at_reset():
+@pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
+def test_interval_fires_on_each_envs_timer_and_restarts_at_reset(host_checks):
     calls: list = []
     events = {
         "tick": EventTermCfg(
@@ -69,6 +78,7 @@ def test_interval_fires_on_each_envs_timer_and_restarts_at_reset():
     }
     stop = {"stop": TerminationTermCfg(func=stop_env_at, params={"env_id": 0, "step": 4})}
     env = build(events, terminations=stop, episode_length_s=10.0)
+    env.host_checks = host_checks
     for _ in range(7):
         env.step(zero_actions(env))
     # every 3 steps (0.06 s at dt 0.02), except env 0 whose timer restarted at its reset in step 4
@@ -90,8 +100,8 @@ def test_randomisation_events_call_the_simulation_setters():
     env = build(events, num_envs=64)
     by_kind = {kind: (ids, target, values) for kind, ids, target, values in env.sim.setter_calls}
     assert set(by_kind) == {"friction", "mass", "gains"}
-    ids, group, mu = by_kind["friction"]
-    assert group == "gripper" and ids.tolist() == list(range(64)) and mu.shape == (64,)
+    mask, group, mu = by_kind["friction"]
+    assert group == "gripper" and mask.all() and mu.shape == (64,)
     assert 0.4 <= mu.min() and mu.max() <= 1.2 and mu.std() > 0.0
     assert by_kind["mass"][1] == "fingers_link" and 0.0 <= by_kind["mass"][2].min()
     assert by_kind["gains"][2].max() <= 1.2 + 1e-6
@@ -99,7 +109,7 @@ def test_randomisation_events_call_the_simulation_setters():
 
 @pytest.mark.parametrize("mode", ["startup", "reset"])
 def test_event_failure_is_named(mode):
-    def broken(env, env_ids):
+    def broken(env, env_mask):
         raise KeyError("no such body")
 
     with pytest.raises(Exception, match="event term 'broken' raised KeyError"):

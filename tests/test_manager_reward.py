@@ -41,7 +41,8 @@ def test_episodic_sums_logged_at_time_out():
     env = build()
     for _ in range(env.max_episode_length - 1):
         _, _, dones, extras = env.step(zero_actions(env))
-        assert not dones.any() and extras["log"] == {}
+        assert not dones.any() and set(extras["log"]) == set(extras["log_counts"])
+        assert all(extras["log_counts"][key] == 0 and extras["log"][key] == 0.0 for key in extras["log"])
     _, _, dones, extras = env.step(zero_actions(env))
     assert dones.all()
     log = extras["log"]
@@ -69,8 +70,9 @@ def test_nonfinite_envs_get_zero_reward_and_are_reset():
     obs, reward, dones, extras = env.step(zero_actions(env))
     assert dones.tolist() == [False, True, False]
     assert torch.isfinite(reward).all() and reward[1] == 0.0
-    assert extras["log"]["Sim/nonfinite_env_ids"].tolist() == [1]
-    assert extras["log"]["Episode_Termination/nonfinite"].item() == 1
+    assert env.termination_manager.term_dones[:, -2].tolist() == [False, True, False]  # the nonfinite column
+    assert extras["log"]["Episode_Termination/nonfinite"].item() == 1.0
+    assert extras["log_counts"]["Episode_Termination/nonfinite"].item() == 1
     assert not extras["time_outs"].any()
     assert torch.isfinite(obs["policy"]).all()
     assert torch.isfinite(env.reward_manager.episode_sums).all()

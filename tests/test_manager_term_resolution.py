@@ -93,9 +93,9 @@ def test_class_without_call_is_rejected():
         build(with_reward(RewardTermCfg(func=NotATerm, weight=1.0)))
 
 
-def test_event_func_must_take_env_ids():
+def test_event_func_must_take_env_mask():
     cfg = small_env_cfg(events={"bad": EventTermCfg(func=mdp.is_alive, mode="reset")})
-    with pytest.raises(TermCfgError, match=r"event term 'bad'.*must take \(env, env_ids\)"):
+    with pytest.raises(TermCfgError, match=r"event term 'bad'.*must take \(env, env_mask\)"):
         build(cfg)
 
 

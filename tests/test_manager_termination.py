@@ -23,9 +23,11 @@ def test_time_out_is_not_a_failure():
     assert dones.all() and extras["time_outs"].all()
     assert not env.termination_manager.terminated.any()
     log = extras["log"]
-    assert log["Episode_Termination/time_out"].item() == 2
-    assert log["Episode_Termination/base_too_low"].item() == 0
-    assert "Sim/nonfinite_env_ids" not in log
+    assert log["Episode_Termination/time_out"].item() == 1.0  # the fraction of the reset envs
+    assert log["Episode_Termination/base_too_low"].item() == 0.0
+    assert log["Episode_Termination/nonfinite"].item() == 0.0
+    assert log["Episode_Termination/nonfinite_action"].item() == 0.0
+    assert extras["log_counts"]["Episode_Termination/time_out"].item() == 2
     assert env.episode_length_buf.tolist() == [0, 0]
 
 
@@ -39,7 +41,7 @@ def test_failure_wins_over_a_simultaneous_time_out():
     assert dones.tolist() == [True, True]
     assert extras["time_outs"].tolist() == [False, True]
     assert env.termination_manager.terminated.tolist() == [True, False]
-    assert extras["log"]["Episode_Termination/base_too_low"].item() == 1
+    assert extras["log"]["Episode_Termination/base_too_low"].item() == 0.5
 
 
 def test_failure_resets_episode_length_of_that_env_only():
@@ -59,7 +61,8 @@ def test_term_must_return_bool_of_num_envs():
         env.step(zero_actions(env))
 
 
-def test_nonfinite_is_a_reserved_name():
-    terms = {"nonfinite": TerminationTermCfg(func=mdp.time_out, time_out=True)}
+@pytest.mark.parametrize("name", ["nonfinite", "nonfinite_action"])
+def test_nonfinite_is_a_reserved_name(name):
+    terms = {name: TerminationTermCfg(func=mdp.time_out, time_out=True)}
     with pytest.raises(TermCfgError, match="reserved"):
         ManagerBasedRlEnv(small_env_cfg(terminations=terms), sim=FakeSimulation(2))

@@ -148,13 +148,13 @@ def test_joint_acceleration_by_finite_difference_and_reset(env):
     cfg = env.cfg.rewards["loco"].terms["leg_acceleration"]
     acceleration = rewards.JointAccelerationL2(cfg, env)
     data.joint_vel[:] = 0.0
-    acceleration.reset(torch.arange(2))
+    acceleration.reset(torch.ones(2, dtype=torch.bool))
     data.joint_vel[:, 0] = 0.1
     data.joint_vel[:, 12] = 5.0  # the arm is not a leg joint
     assert acceleration(env, **cfg.params).tolist() == pytest.approx([(0.1 / env.step_dt) ** 2] * 2)
     assert acceleration(env, **cfg.params).tolist() == [0.0, 0.0]
     data.joint_vel[1, 1] = 1.0
-    acceleration.reset(torch.tensor([1]))
+    acceleration.reset(torch.tensor([False, True]))
     assert acceleration(env, **cfg.params).tolist() == [0.0, 0.0]
 
 
@@ -183,7 +183,7 @@ def test_feet_air_time_scores_the_swing_at_touchdown():
     terms = env.cfg.rewards["loco"].terms["feet_air_time"]
     air_time = rewards.FeetAirTime(terms, env)
     score = lambda: air_time(env, **terms.params).item()
-    air_time.reset(torch.arange(1))
+    air_time.reset(torch.ones(1, dtype=torch.bool))
     for swing_steps, expected_air in ((14, 0.3), (9, 0.2)):
         _step_contacts(env, [True] * 4)
         assert score() == 1.0
@@ -207,12 +207,12 @@ def test_foot_timers_are_shared_and_advance_once_per_step():
     env = make_tac_loco_env(1)
     air, gait = _timed_terms(env)
     timers = FootTimers.of(env, CFG.foot_contact_threshold)
-    timers.reset(torch.arange(1))
+    timers.reset(torch.ones(1, dtype=torch.bool))
     _step_contacts(env, [True, False, False, True])
     air(), gait(), air()
     assert timers.contact_time[0].tolist() == pytest.approx([0.02, 0.0, 0.0, 0.02])
     assert timers.air_time[0].tolist() == pytest.approx([0.0, 0.02, 0.02, 0.0])
-    env.reward_manager.reset(torch.arange(1))
+    env.reward_manager.reset(torch.ones(1, dtype=torch.bool))
     assert timers.contact_time.sum() == 0.0 and timers.air_time.sum() == 0.0
 
 
@@ -221,7 +221,7 @@ def _gait_over(pattern: list[list[bool]], cycles: int = 3) -> torch.Tensor:
     env = make_tac_loco_env(1)
     gait_cfg = env.cfg.rewards["loco"].terms["feet_gait"]
     gait = rewards.FeetGait(gait_cfg, env)
-    gait.reset(torch.arange(1))
+    gait.reset(torch.ones(1, dtype=torch.bool))
     values = []
     for _ in range(cycles):
         for contact in pattern:

@@ -63,9 +63,9 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
             break
     lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]
     for log in lost_early:  # out within a fraction of a second, then the 2 s grace period
-        assert log["Episode_Termination/object_lost"] >= 1 and log["Metrics/object_lost/success"] < 1.0
+        assert log["Episode_Termination/object_lost"] > 0.0 and log["Metrics/object_lost/success"] < 1.0
     for log in held:
-        assert log["Episode_Termination/trajectory_complete"] >= 1
+        assert log["Episode_Termination/trajectory_complete"] > 0.0
         assert log["Metrics/object_lost/success"] == pytest.approx(1.0)
         assert 0.5 < log["Metrics/object_lost/mean_grasp_force"] < 20.0
         assert 0.015 < log["Metrics/object_lost/mean_gripper_width"] < 0.030

@@ -6,6 +6,7 @@ import math
 from typing import Any
 
 import gymnasium
+import numpy as np
 import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
@@ -21,6 +22,7 @@ from tac_loco.managers import (
     TermCfgError,
     TerminationManager,
 )
+from tac_loco.utils.masked import as_env_mask
 
 
 class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
@@ -29,10 +31,12 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     ``step`` follows rsl_rl (``obs, reward, dones, extras``), not gymnasium's five-tuple: rsl_rl is the trainer and
     resets done envs itself, inside the step. One step is:
 
-    1. actions: the action manager writes joint targets into the simulation;
+    1. actions: the action manager writes joint targets into the simulation (an env's NaN/inf action becomes
+       zeros and fails the env as ``nonfinite_action``);
     2. ``sim.step()``: ``decimation`` physics substeps in one captured graph (the PD targets hold throughout);
     3. terminations, then rewards, on the post-step state;
-    4. reset of the done envs (curriculum, reset events, one simulation reset, manager buffers);
+    4. reset of the done envs (curriculum, reset events, one simulation reset, manager buffers), driven by the
+       dones mask on the device: no host check decides whether any env is done (see ``host_checks``);
     5. commands (timers and resampling), then interval events;
     6. observations, cached for ``get_observations``.
     """
@@ -61,12 +65,21 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.max_episode_length = math.ceil(cfg.episode_length_s / self.step_dt - 1e-6)
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.common_step_counter = 0
-        self.extras: dict[str, Any] = {"log": {}}
+        self.host_checks: bool = torch.device(self.device).type == "cpu"
+        """Whether the host may read device values to skip idle work (no env done, no timer due). True on the CPU,
+        where such a read is free; False on CUDA, where it would stall the GPU queue: every step then runs the
+        masked reset path for all envs. Tests set it False on the CPU to run the CUDA path."""
+        self.extras: dict[str, Any] = {"log": {}, "log_counts": {}}
         self.state_cache: dict[str, Any] = {}
         """Quantities derived from the simulation state that several terms read (e.g. base-frame velocities),
         memoised by the terms; emptied whenever the state changes (step, reset, interval events). Terms must not
         modify what they find there in place."""
-        self._all_env_ids = torch.arange(self.num_envs, device=self.device)
+        self._all_envs = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        self._no_count = torch.zeros((), dtype=torch.long, device=self.device)
+        self._no_mean = torch.zeros((), device=self.device)
+        self._episode_keys: tuple[str, ...] = ()
+        """The episode-based log keys (those of the manager reset hooks), known after the first reset."""
+        self._curriculum_log: dict[str, Any] = {}
 
         # Built in dependency order: observation terms read actions and commands, the alive reward reads terminations.
         self.command_manager = CommandManager(cfg.commands, self)
@@ -77,6 +90,16 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.curriculum_manager = CurriculumManager(cfg.curriculum, self)
         self.observation_manager = ObservationManager(cfg.observations, self)
         self.num_actions = self.action_manager.action_dim
+        self._reset_order = (
+            self.event_manager,
+            self.reward_manager,
+            self.termination_manager,
+            self.command_manager,
+            self.action_manager,
+            self.observation_manager,
+        )
+        """Managers whose reset hooks run after the simulation reset, in this order (episode statistics are read
+        before the state they depend on is reset: terminations read the commands' progress)."""
 
         self.single_observation_space = self.observation_manager.single_observation_space
         self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
@@ -109,52 +132,89 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """Reset every env (gymnasium signature); rsl_rl never needs it since ``step`` resets done envs."""
         if seed is not None:
             torch.manual_seed(seed)
-        self.extras = {"log": {}}
-        self._reset_idx(self._all_env_ids)
+        log, counts = self._reset(self._all_envs)
+        self.extras = {"log": log, "log_counts": counts}
         self.obs_buf = self.observation_manager.compute()
         return self.obs_buf, self.extras
 
-    def step(self, action: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
-        """One control step for all envs.
+    def step(self, action: torch.Tensor | np.ndarray) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
+        """One control step for all envs; ``action`` (num_envs, num_actions), a tensor or a numpy array (e.g.
+        ``env.action_space.sample()``), moved to the env's device as float32.
 
         Returns:
             The observation groups, the reward (num_envs,), the dones (num_envs,) bool and the extras:
-            ``time_outs`` (num_envs,) bool, ``reward_groups`` (num_envs, num_reward_groups) and ``log``, a dict of
-            per-episode sums and counts of the envs reset in this step (tensors, averaged by rsl_rl's logger).
+            ``time_outs`` (num_envs,) bool, ``reward_groups`` (num_envs, num_reward_groups), ``log`` (every key at
+            every step, 0-dim tensors: episode-based entries are means over the envs reset in this step, 0 when
+            none) and ``log_counts`` (per episode-based key, the 0-dim count of envs it averages).
         """
-        self.action_manager.process(action.to(self.device))
+        self.action_manager.process(self._as_action(action))
         self.sim.step()
         self.state_cache.clear()
         self.episode_length_buf += 1
         self.common_step_counter += 1
 
         nonfinite = self.sim.nonfinite_envs()
-        self.reset_buf = self.termination_manager.compute(nonfinite)
-        self.reward_buf = self.reward_manager.compute(valid=~nonfinite)
+        nonfinite_action = self.action_manager.nonfinite
+        self.reset_buf = self.termination_manager.compute(nonfinite, nonfinite_action)
+        self.reward_buf = self.reward_manager.compute(valid=~(nonfinite | nonfinite_action))
 
-        self.extras = {"log": {}}
-        reset_ids = self.reset_buf.nonzero().squeeze(-1)
-        if reset_ids.numel() > 0:
-            self._reset_idx(reset_ids)
+        if self.host_checks and not self.reset_buf.any():
+            log, counts = self._idle_log()
+        else:
+            log, counts = self._reset(self.reset_buf)
         self.command_manager.compute()
         if self.event_manager.apply_interval():
             self.state_cache.clear()
         self.obs_buf = self.observation_manager.compute()
 
-        self.extras["time_outs"] = self.termination_manager.time_outs
-        self.extras["reward_groups"] = self.reward_manager.group_reward
+        self.extras = {
+            "log": log,
+            "log_counts": counts,
+            "time_outs": self.termination_manager.time_outs,
+            "reward_groups": self.reward_manager.group_reward,
+        }
         return self.obs_buf, self.reward_buf, self.reset_buf, self.extras
 
     def _reset_idx(self, env_ids: torch.Tensor) -> None:
-        """Start new episodes in ``env_ids``; the managers' episode logs go to ``extras["log"]`` first."""
-        log = self.extras["log"]
-        log.update(self.curriculum_manager.compute(env_ids))
-        self.sim.reset_envs(env_ids, **self.event_manager.apply_reset(env_ids))
-        log.update(self.event_manager.reset(env_ids))
-        log.update(self.reward_manager.reset(env_ids))
-        log.update(self.termination_manager.reset(env_ids))
-        log.update(self.command_manager.reset(env_ids))
-        log.update(self.action_manager.reset(env_ids))
-        log.update(self.observation_manager.reset(env_ids))
-        self.episode_length_buf.index_fill_(0, env_ids, 0)
+        """Start new episodes in ``env_ids`` (an index tensor); their episode logs go to ``extras``."""
+        log, counts = self._reset(as_env_mask(env_ids, self.num_envs, self.device))
+        self.extras.setdefault("log", {}).update(log)
+        self.extras.setdefault("log_counts", {}).update(counts)
+
+    def _reset(self, env_mask: torch.Tensor) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
+        """Start new episodes in the envs of ``env_mask`` (num_envs,) bool, reading nothing back to the host.
+
+        Every manager hook acts on all envs and keeps its result where the mask is set, so an all-False mask
+        changes no state. Returns the log (the curriculum's per-step states and the managers' episode means) and
+        the counts of the episode-based entries.
+        """
+        count = env_mask.sum()
+        log = dict(self.curriculum_manager.compute(env_mask))
+        self._curriculum_log = dict(log)
+        self.sim.reset_masked(env_mask, **self.event_manager.apply_reset(env_mask))
+        episode: dict[str, torch.Tensor] = {}
+        for manager in self._reset_order:
+            episode.update(manager.reset(env_mask))
+        self.episode_length_buf.masked_fill_(env_mask, 0)
         self.state_cache.clear()
+        self._episode_keys = tuple(episode)
+        log.update(episode)
+        return log, dict.fromkeys(episode, count)
+
+    def _idle_log(self) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
+        """The log of a step without resets (host-checked path): every episode-based key at 0 with count 0, the
+        curriculum states of the last reset. The shared zero tensors are read-only."""
+        log = {**self._curriculum_log, **dict.fromkeys(self._episode_keys, self._no_mean)}
+        return log, dict.fromkeys(self._episode_keys, self._no_count)
+
+    def _as_action(self, action: torch.Tensor | np.ndarray) -> torch.Tensor:
+        if isinstance(action, np.ndarray):
+            action = torch.from_numpy(action)
+        elif not isinstance(action, torch.Tensor):
+            raise TypeError(f"action must be a torch.Tensor or a numpy array, got {type(action).__name__}")
+        if action.shape != (self.num_envs, self.num_actions):
+            raise ValueError(
+                f"action must have shape (num_envs, num_actions) = ({self.num_envs}, {self.num_actions}), "
+                f"got {tuple(action.shape)}"
+            )
+        return action.to(device=self.device, dtype=torch.float32)

@@ -23,7 +23,8 @@ MODEL_ARRAYS = (
     "joint_target_kd",
 )  # fmt: skip
 SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
-"""Back-references, per-step outputs and derived caches, which the next step recomputes."""
+SKIPPED_KEYS += ("_curriculum_log", "_reset_order", "host_checks")
+"""Back-references, per-step outputs, derived caches (which the next step recomputes) and the device policy."""
 MODEL_FLAGS = (
     newton.ModelFlags.SHAPE_PROPERTIES | newton.ModelFlags.BODY_INERTIAL_PROPERTIES
     | newton.ModelFlags.JOINT_DOF_PROPERTIES

@@ -98,6 +98,8 @@ class ActionManager:
         }
         self.action = torch.zeros(env.num_envs, self.action_dim, device=env.device)
         self.prev_action = torch.zeros_like(self.action)
+        self.nonfinite = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
+        """(num_envs,) bool: envs whose last raw action held a NaN or inf (replaced by zeros, the default targets)."""
         self._num_envs = env.num_envs
 
     @property
@@ -108,18 +110,26 @@ class ActionManager:
         return next(term.instance for term in self._terms if term.name == name)
 
     def process(self, action: torch.Tensor) -> None:
-        """Record the raw action and let every term write its simulation inputs."""
+        """Record the raw action and let every term write its simulation inputs.
+
+        An env whose action holds a NaN or inf gets zeros instead (the default targets, so the simulation stays
+        finite) and is flagged in ``nonfinite``, which the env terminates like a non-finite simulation state."""
         if action.shape != (self._num_envs, self.action_dim):
-            raise ValueError(f"action must have shape ({self._num_envs}, {self.action_dim}), got {tuple(action.shape)}")
+            raise ValueError(
+                f"action must have shape (num_envs, num_actions) = ({self._num_envs}, {self.action_dim}), "
+                f"got {tuple(action.shape)}"
+            )
+        finite = torch.isfinite(action).all(dim=1)
+        torch.logical_not(finite, out=self.nonfinite)
         self.prev_action.copy_(self.action)
-        self.action.copy_(action)
+        self.action.copy_(torch.where(finite[:, None], action, 0.0))
         for term in self._terms:
             term(self.action[:, self.term_slices[term.name]])
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         """A new episode starts with no previous action (what ``last_action`` observes is then zero)."""
-        self.action.index_fill_(0, env_ids, 0.0)
-        self.prev_action.index_fill_(0, env_ids, 0.0)
+        self.action.masked_fill_(env_mask[:, None], 0.0)
+        self.prev_action.masked_fill_(env_mask[:, None], 0.0)
         for term in self._terms:
-            term.reset(env_ids)
+            term.reset(env_mask)
         return {}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -16,7 +17,11 @@ if TYPE_CHECKING:
 
 
 class CommandTerm(ABC):
-    """Per-env command state. Built as ``Term(cfg, env)``; subclasses set ``self.command`` (num_envs, dim)."""
+    """Per-env command state. Built as ``Term(cfg, env)``; subclasses set ``self.command`` (num_envs, dim).
+
+    ``resample`` and ``reset`` get ``env_mask`` (N,) bool: they draw for all envs and keep the draws where the mask
+    is set, without reading the mask back to the host (on CUDA they run on every step, usually with an all-False
+    mask, which must change nothing)."""
 
     command: torch.Tensor
 
@@ -25,14 +30,15 @@ class CommandTerm(ABC):
         self.env = env
 
     @abstractmethod
-    def resample(self, env_ids: torch.Tensor) -> None:
-        """Draw new commands for ``env_ids``; the config's ``params`` arrive as keyword arguments."""
+    def resample(self, env_mask: torch.Tensor) -> None:
+        """Draw new commands for the envs of ``env_mask``; the config's ``params`` arrive as keyword arguments."""
 
     def update(self) -> None:
         """Advance time-varying commands (e.g. a trajectory) by one control step; constant commands keep theirs."""
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Episode metrics of the ending episodes (e.g. mean tracking error), logged as ``Metrics/<name>/<key>``."""
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Episode metrics of the ending episodes (0-dim means over ``env_mask``, e.g. the mean tracking error),
+        logged as ``Metrics/<name>/<key>``."""
         return {}
 
 
@@ -55,7 +61,7 @@ class CommandManager:
             low, high = term.resampling_time_range
             if not 0.0 < low <= high:
                 raise TermCfgError(f"{label}: resampling_time_range must satisfy 0 < low <= high, got {(low, high)}")
-            specs.append(resolve_term(label, name, term, positional=("env_ids",), method="resample", base=CommandTerm))
+            specs.append(resolve_term(label, name, term, positional=("env_mask",), method="resample", base=CommandTerm))
         return specs
 
     def __init__(self, cfg: dict[str, CommandTermCfg], env: ManagerBasedRlEnv) -> None:
@@ -65,9 +71,10 @@ class CommandManager:
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device) for term in self._terms
         }
-        self._earliest_due = {term.name: 0 for term in self._terms}
-        """Host-side lower bound of each term's due steps: below it no env is due, and ``compute`` skips the
-        device check, which would otherwise synchronise the host with the GPU every step."""
+        self._earliest_due: dict[str, float] = {term.name: math.inf for term in self._terms}
+        """Host-side lower bound of each term's due steps: below it no env is due and ``compute`` skips the timer
+        check. Kept from host knowledge alone (the shortest timer of each resampling; no timer runs before the
+        env's first reset), since reading the due steps back would make the host wait for the GPU."""
 
     @property
     def term_names(self) -> list[str]:
@@ -83,30 +90,37 @@ class CommandManager:
         raise KeyError(f"unknown command '{name}'; allowed: {self.term_names}")
 
     def compute(self) -> None:
+        """Resample the envs whose timer ran out (masked), then advance every command by one step."""
         counter = self._env.common_step_counter
         for term in self._terms:
             if counter >= self._earliest_due[term.name]:
                 due = self._due_step[term.name]
-                env_ids = (due <= counter).nonzero().squeeze(-1)
-                if env_ids.numel() > 0:
-                    self._resample(term, env_ids)
-                self._earliest_due[term.name] = int(due.min())
+                due_mask = due <= counter
+                if not self._env.host_checks:
+                    self._resample(term, due_mask)
+                    # Every env is due after this step at the earliest; no tighter bound is known without a read.
+                    self._earliest_due[term.name] = max(self._earliest_due[term.name], counter + 1)
+                else:
+                    if due_mask.any():
+                        self._resample(term, due_mask)
+                    self._earliest_due[term.name] = int(due.min())
             term.invoke("update")
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         log = {}
         for term in self._terms:
-            for key, value in (term.reset(env_ids) or {}).items():
+            for key, value in (term.reset(env_mask) or {}).items():
                 log[f"Metrics/{term.name}/{key}"] = value
-            self._resample(term, env_ids)
+            self._resample(term, env_mask)
         return log
 
-    def _resample(self, term: Term, env_ids: torch.Tensor) -> None:
+    def _resample(self, term: Term, env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""
-        seconds = torch.empty(len(env_ids), device=env_ids.device).uniform_(*term.cfg.resampling_time_range)
+        seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*term.cfg.resampling_time_range)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
-        self._due_step[term.name][env_ids] = self._env.common_step_counter + steps
+        due = self._due_step[term.name]
+        torch.where(env_mask, self._env.common_step_counter + steps, due, out=due)
         fewest_steps = max(round(term.cfg.resampling_time_range[0] / self._env.step_dt) - 1, 1)  # float32 draws
         bound = self._env.common_step_counter + fewest_steps
         self._earliest_due[term.name] = min(self._earliest_due[term.name], bound)
-        term(env_ids)
+        term(env_mask)

@@ -16,7 +16,11 @@ if TYPE_CHECKING:
 
 @dataclass(kw_only=True)
 class CurriculumTermCfg(ManagerTermCfg):
-    """``func(env, env_ids, **params) -> state | None``; a returned state is logged as ``Curriculum/<name>``."""
+    """``func(env, env_mask, **params) -> state | None`` with ``env_mask`` (N,) bool, the envs about to reset; a
+    returned state (a 0-dim tensor) is logged as ``Curriculum/<name>``, a per-step value.
+
+    On CUDA the term runs on every step, usually with an all-False mask, and must not read the mask back to the
+    host; it should return its current state either way."""
 
 
 class CurriculumManager:
@@ -25,7 +29,7 @@ class CurriculumManager:
     @staticmethod
     def resolve(cfg: dict[str, CurriculumTermCfg]) -> list:
         return [
-            resolve_term(f"curriculum term '{name}'", name, term, positional=("env", "env_ids"))
+            resolve_term(f"curriculum term '{name}'", name, term, positional=("env", "env_mask"))
             for name, term in cfg.items()
         ]
 
@@ -34,10 +38,10 @@ class CurriculumManager:
         self._env = env
         self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
 
-    def compute(self, env_ids: torch.Tensor) -> dict[str, Any]:
+    def compute(self, env_mask: torch.Tensor) -> dict[str, Any]:
         log = {}
         for term in self._terms:
-            state = term(self._env, env_ids)
+            state = term(self._env, env_mask)
             if state is not None:
                 log[f"Curriculum/{term.name}"] = state
         return log

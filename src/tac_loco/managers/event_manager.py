@@ -15,15 +15,19 @@ if TYPE_CHECKING:
 
 EVENT_MODES = ("startup", "reset", "interval")
 RESET_STATE_KEYS = ("joint_pos", "joint_vel", "root_pose", "root_vel")
-"""What a ``reset`` event may return: initial-state overrides for ``sim.reset_envs``."""
+"""What a ``reset`` event may return: initial-state overrides for ``sim.reset_masked``."""
 
 
 @dataclass(kw_only=True)
 class EventTermCfg(ManagerTermCfg):
-    """``func(env, env_ids, **params)``, applied to the given envs only.
+    """``func(env, env_mask, **params)`` with ``env_mask`` (N,) bool: the envs the event applies to.
+
+    Terms act on all envs and keep the result only where the mask is set (``torch.where``, ``masked_fill_``): on
+    CUDA no host check decides whether any env is selected, so reset events run on every step, usually with an
+    all-False mask, which must change nothing. Random draws are made for all N envs.
 
     A ``reset`` event may return a dict of initial-state overrides (keys from ``RESET_STATE_KEYS``, values with one
-    row per env of ``env_ids``): the env merges them and resets the simulation once, so randomising the initial pose
+    row per env, (N, ...)): the env merges them and resets the simulation once, so randomising the initial pose
     costs no second reset. Other events return None.
     """
 
@@ -52,7 +56,7 @@ class EventManager:
                     )
             elif term.interval_range_s is not None:
                 raise TermCfgError(f"{label}: interval_range_s is only used by mode 'interval', not '{term.mode}'")
-            specs.append(resolve_term(label, name, term, positional=("env", "env_ids")))
+            specs.append(resolve_term(label, name, term, positional=("env", "env_mask")))
         return specs
 
     def __init__(self, cfg: dict[str, EventTermCfg], env: ManagerBasedRlEnv) -> None:
@@ -66,9 +70,9 @@ class EventManager:
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
             for term in self.terms_by_mode["interval"]
         }
-        self._all_env_ids = torch.arange(env.num_envs, device=env.device)
+        self._all_envs = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
         for term in self.terms_by_mode["interval"]:
-            self._restart_timer(term, self._all_env_ids)
+            self._restart_timer(term, self._all_envs)
 
     @property
     def term_names(self) -> list[str]:
@@ -84,45 +88,51 @@ class EventManager:
 
     def apply_startup(self) -> None:
         for term in self.terms_by_mode["startup"]:
-            term(self._env, self._all_env_ids)
+            term(self._env, self._all_envs)
 
     def apply_interval(self) -> bool:
-        """Run the interval events that are due; True if any ran (the simulation state may then have changed)."""
+        """Run the interval events on the envs whose timer ran out; True if any ran (the simulation state may then
+        have changed). Without host checks (CUDA) every interval term runs on every step, masked."""
         applied = False
         for term in self.terms_by_mode["interval"]:
-            env_ids = (self._due_step[term.name] <= self._env.common_step_counter).nonzero().squeeze(-1)
-            if env_ids.numel() > 0:
-                term(self._env, env_ids)
-                self._restart_timer(term, env_ids)
-                applied = True
+            due = self._due_step[term.name] <= self._env.common_step_counter
+            if self._env.host_checks and not due.any():
+                continue
+            term(self._env, due)
+            self._restart_timer(term, due)
+            applied = True
         return applied
 
-    def apply_reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Apply the ``reset`` events to ``env_ids``; returns the union of their initial-state overrides."""
+    def apply_reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Apply the ``reset`` events to ``env_mask``; returns the union of their initial-state overrides."""
         state: dict[str, torch.Tensor] = {}
         for term in self.terms_by_mode["reset"]:
-            overrides = term(self._env, env_ids)
+            overrides = term(self._env, env_mask)
             if overrides is None:
                 continue
             if not isinstance(overrides, dict) or not set(overrides) <= set(RESET_STATE_KEYS):
                 raise TermError(f"{term.label} must return None or a dict with keys from {list(RESET_STATE_KEYS)}")
+            short = [key for key, value in overrides.items() if value.shape[0] != self._env.num_envs]
+            if short:
+                raise TermError(f"{term.label} must return one row per env ({self._env.num_envs}) for {short}")
             clash = set(overrides) & set(state)
             if clash:
                 raise TermError(f"{term.label} sets {sorted(clash)} that an earlier reset event already set")
             state.update(overrides)
         return state
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
-        """Restart the interval timers of ``env_ids``."""
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Restart the interval timers of the envs in ``env_mask``."""
         for term in self.terms_by_mode["interval"]:
-            self._restart_timer(term, env_ids)
+            self._restart_timer(term, env_mask)
         for terms in self.terms_by_mode.values():
             for term in terms:
-                term.reset(env_ids)
+                term.reset(env_mask)
         return {}
 
-    def _restart_timer(self, term: Term, env_ids: torch.Tensor) -> None:
+    def _restart_timer(self, term: Term, env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""
-        seconds = torch.empty(len(env_ids), device=env_ids.device).uniform_(*term.cfg.interval_range_s)
+        seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*term.cfg.interval_range_s)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
-        self._due_step[term.name][env_ids] = self._env.common_step_counter + steps
+        due = self._due_step[term.name]
+        torch.where(env_mask, self._env.common_step_counter + steps, due, out=due)

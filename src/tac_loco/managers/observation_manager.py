@@ -75,8 +75,8 @@ class HistoryBuffer:
         self._fresh = torch.ones(num_envs, dtype=torch.bool, device=device)
         self._fresh_view = (num_envs,) + (1,) * (1 + len(frame_shape))
 
-    def reset(self, env_ids: torch.Tensor) -> None:
-        self._fresh.index_fill_(0, env_ids, True)
+    def reset(self, env_mask: torch.Tensor) -> None:
+        self._fresh.logical_or_(env_mask)
 
     def append(self, frame: torch.Tensor) -> torch.Tensor:
         newest = frame.unsqueeze(1)
@@ -182,12 +182,12 @@ class ObservationManager:
                 groups[group_name] = TensorDict(values, batch_size=[self._env.num_envs])
         return TensorDict(groups, batch_size=[self._env.num_envs], device=self._env.device)
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, float]:
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         for group_name, terms in self._terms.items():
             for history in self._histories[group_name].values():
-                history.reset(env_ids)
+                history.reset(env_mask)
             for term in terms:
-                term.reset(env_ids)
+                term.reset(env_mask)
         return {}
 
     def _probe(self, term: Term) -> torch.Tensor:

@@ -9,6 +9,7 @@ import torch
 
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
+from tac_loco.utils.masked import masked_mean
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -80,10 +81,11 @@ class RewardManager:
         self.group_reward = torch.zeros_like(self.group_reward).index_add_(1, self._group_of_term, self.step_reward)
         return self.group_reward.sum(dim=1)
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        means = self.episode_sums[env_ids].mean(dim=0)
-        log = {f"Episode_Reward/{name}": means[index] for index, name in enumerate(self.term_names)}
-        self.episode_sums.index_fill_(0, env_ids, 0.0)
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Each term's episode sum, averaged over the envs of ``env_mask``, as ``Episode_Reward/<group>/<term>``."""
+        means = masked_mean(self.episode_sums, env_mask).unbind()
+        log = {f"Episode_Reward/{name}": mean for name, mean in zip(self.term_names, means, strict=True)}
+        self.episode_sums.masked_fill_(env_mask[:, None], 0.0)
         for term in self._terms:
-            term.reset(env_ids)
+            term.reset(env_mask)
         return log

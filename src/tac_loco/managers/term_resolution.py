@@ -49,10 +49,11 @@ class Term:
     def __call__(self, *args: Any) -> Any:
         return self._guarded("", self.call, *args, **self.cfg.params)
 
-    def reset(self, env_ids: torch.Tensor) -> Any:
-        """Forward an env reset to a class term that keeps per-env state; function terms have none."""
+    def reset(self, env_mask: torch.Tensor) -> Any:
+        """Forward an env reset (``env_mask`` (N,) bool, the envs starting a new episode) to a class term that keeps
+        per-env state; function terms have none. The hook must not read the mask back to the host."""
         reset = getattr(self.instance, "reset", None)
-        return None if reset is None else self._guarded(" reset()", reset, env_ids)
+        return None if reset is None else self._guarded(" reset()", reset, env_mask)
 
     def invoke(self, method: str, *args: Any) -> Any:
         """Call another method of a class term (e.g. a command's ``update``) under the same error naming."""

@@ -9,12 +9,16 @@ import torch
 
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
+from tac_loco.utils.masked import masked_mean
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 NONFINITE = "nonfinite"
 """The built-in failure for envs whose physics state went NaN/inf; logged like a term."""
+NONFINITE_ACTION = "nonfinite_action"
+"""The built-in failure for envs whose action held a NaN/inf (replaced by zeros before it reached the simulation)."""
+RESERVED = (NONFINITE, NONFINITE_ACTION)
 
 
 @dataclass(kw_only=True)
@@ -35,8 +39,11 @@ class TerminationManager:
     def resolve(cfg: dict[str, TerminationTermCfg]) -> list:
         specs = []
         for name, term in cfg.items():
-            if name == NONFINITE:
-                raise TermCfgError(f"termination term '{name}': the name is reserved for non-finite simulation states")
+            if name in RESERVED:
+                raise TermCfgError(
+                    f"termination term '{name}': the names {list(RESERVED)} are reserved for non-finite states and "
+                    "actions"
+                )
             specs.append(resolve_term(f"termination term '{name}'", name, term, positional=("env",)))
         return specs
 
@@ -44,11 +51,13 @@ class TerminationManager:
         self.cfg = cfg
         self._env = env
         self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
-        self.term_names = [term.name for term in self._terms] + [NONFINITE]
+        self.term_names = [term.name for term in self._terms] + list(RESERVED)
         num_envs = env.num_envs
-        self._is_time_out = torch.tensor([t.cfg.time_out for t in self._terms] + [False], device=env.device)
+        time_outs = [t.cfg.time_out for t in self._terms] + [False] * len(RESERVED)
+        self._is_time_out = torch.tensor(time_outs, device=env.device)
         self.term_dones = torch.zeros(num_envs, len(self.term_names), dtype=torch.bool, device=env.device)
-        """The last step's value of every term (the last column is ``nonfinite``), (num_envs, num_terms + 1)."""
+        """The last step's value of every term, (num_envs, num_terms + 2); the last two columns are ``nonfinite``
+        and ``nonfinite_action``: they tell which envs went non-finite, with no index list read back to the host."""
         self.terminated = torch.zeros(num_envs, dtype=torch.bool, device=env.device)
         self.time_outs = torch.zeros_like(self.terminated)
 
@@ -63,8 +72,9 @@ class TerminationManager:
                 return term.instance
         raise KeyError(f"unknown termination term '{name}'; allowed: {[term.name for term in self._terms]}")
 
-    def compute(self, nonfinite: torch.Tensor) -> torch.Tensor:
-        """The dones of this step; ``nonfinite`` (num_envs,) bool comes from the simulation."""
+    def compute(self, nonfinite: torch.Tensor, nonfinite_action: torch.Tensor) -> torch.Tensor:
+        """The dones of this step; ``nonfinite`` (num_envs,) bool comes from the simulation, ``nonfinite_action``
+        (num_envs,) bool from the action manager."""
         shape = (self._env.num_envs,)
         values = []
         for term in self._terms:
@@ -74,21 +84,17 @@ class TerminationManager:
                     f"{term.label} must return a bool tensor of shape {shape}, got {value.dtype} {tuple(value.shape)}"
                 )
             values.append(value)
-        self.term_dones = torch.stack([*values, nonfinite], dim=1)
+        self.term_dones = torch.stack([*values, nonfinite, nonfinite_action], dim=1)
         self.terminated = (self.term_dones & ~self._is_time_out).any(dim=1)
         self.time_outs = (self.term_dones & self._is_time_out).any(dim=1) & ~self.terminated
         return self.dones
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Counts of resetting envs per term as ``Episode_Termination/<name>``, non-finite env ids, and the episode
-        metrics a class term's ``reset`` returns, as ``Metrics/<name>/<key>``."""
-        dones = self.term_dones[env_ids]
-        counts = dones.sum(dim=0)
-        log = {f"Episode_Termination/{name}": counts[index] for index, name in enumerate(self.term_names)}
-        nonfinite_ids = env_ids[dones[:, -1]]
-        if nonfinite_ids.numel() > 0:
-            log["Sim/nonfinite_env_ids"] = nonfinite_ids
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The fraction of the envs in ``env_mask`` that each term ended, as ``Episode_Termination/<name>``, and the
+        episode metrics a class term's ``reset`` returns, as ``Metrics/<name>/<key>``."""
+        fractions = masked_mean(self.term_dones.float(), env_mask).unbind()
+        log = {f"Episode_Termination/{name}": value for name, value in zip(self.term_names, fractions, strict=True)}
         for term in self._terms:
-            for key, value in (term.reset(env_ids) or {}).items():
+            for key, value in (term.reset(env_mask) or {}).items():
                 log[f"Metrics/{term.name}/{key}"] = value
         return log

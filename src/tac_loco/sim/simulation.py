@@ -21,11 +21,15 @@ from tac_loco.robots import go2_wx250s
 from tac_loco.sim.contact_forces import CONTACT_SLOTS, GROUND, OBJECT, SLOT_COUNTERPART, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
 from tac_loco.sim.tactile_bridge import TactileBridge
+from tac_loco.utils.masked import as_env_mask, assign_where, per_env_rows, rows
 from tac_loco.utils.math import quat_apply, quat_mul
 from tac_loco.utils.warp_arrays import dataclass_arrays
 
 SubstepCallback = Callable[["Simulation"], None]
 """Called inside the captured graph before every physics substep; it may only launch Warp work."""
+RESET_STATE_SHAPES = {"joint_pos": (go2_wx250s.NUM_ACTUATED,), "joint_vel": (go2_wx250s.NUM_ACTUATED,)}
+RESET_STATE_SHAPES |= {"root_pose": (7,), "root_vel": (6,)}
+"""Per-env shape of each initial-state override of a reset."""
 
 
 @dataclass
@@ -112,6 +116,18 @@ class Simulation:
             "ke": wp.to_torch(self.model.joint_target_ke).clone(),
             "kd": wp.to_torch(self.model.joint_target_kd).clone(),
         }
+        self._shape_mu = wp.to_torch(self.model.shape_material_mu)
+        self._target_ke = wp.to_torch(self.model.joint_target_ke)
+        self._target_kd = wp.to_torch(self.model.joint_target_kd)
+        self._all_envs = torch.arange(self.num_envs, device=self.device)
+        # Reset masks in the layouts the solver reset (worlds plus the global one) and forward kinematics
+        # (articulations) take, written in place so the Warp views stay valid.
+        self._world_mask = torch.zeros(self.num_envs + 1, dtype=torch.bool, device=self.device)
+        self._world_mask_wp = wp.from_torch(self._world_mask)
+        if self.model.articulation_count % self.num_envs:
+            raise RuntimeError(f"{self.model.articulation_count} articulations do not split into {self.num_envs} envs")
+        self._fk_mask = torch.zeros(self.model.articulation_count, dtype=torch.bool, device=self.device)
+        self._fk_mask_wp = wp.from_torch(self._fk_mask)
         self._graph = None
         self._pending_model_flags = 0
         """``newton.ModelFlags`` of model arrays the setters changed since the solver was last told."""
@@ -199,6 +215,7 @@ class Simulation:
         first_dof, last_dof = int(self.actuated_dofs[0]), int(self.actuated_dofs[-1]) + 1
         if last - first != go2_wx250s.NUM_ACTUATED or last_dof - first_dof != go2_wx250s.NUM_ACTUATED:
             raise RuntimeError("actuated joints are not contiguous in the model; views would need copies")
+        self._actuated_coord_slice, self._actuated_dof_slice = slice(first, last), slice(first_dof, last_dof)
         actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
         order = self._actuator_permutation()
         if not torch.equal(order, torch.arange(go2_wx250s.NUM_ACTUATED, device=self.device)):
@@ -317,53 +334,73 @@ class Simulation:
         root_pose: torch.Tensor | None = None,
         root_vel: torch.Tensor | None = None,
     ) -> None:
-        """Reset the given envs to the initial state (or the given one) and re-grasp the object.
+        """``reset_masked`` for the envs of an index tensor; the state overrides have one row per index."""
+        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
+        count = env_ids.numel()
+        state = {"joint_pos": joint_pos, "joint_vel": joint_vel, "root_pose": root_pose, "root_vel": root_vel}
+        for name, value in state.items():
+            _check_shape(name, value, (count, *RESET_STATE_SHAPES[name]))
+        rows_per_env = {
+            name: None if value is None else per_env_rows(value, env_ids, self.num_envs)
+            for name, value in state.items()
+        }
+        self.reset_masked(as_env_mask(env_ids, self.num_envs, self.device), **rows_per_env)
 
-        ``root_pose`` is relative to each env's origin. The object is placed at the end effector of the new
-        configuration with the gripper target closed ``initial_gripper_squeeze`` past the object's surface.
+    def reset_masked(
+        self,
+        env_mask: torch.Tensor,
+        joint_pos: torch.Tensor | None = None,
+        joint_vel: torch.Tensor | None = None,
+        root_pose: torch.Tensor | None = None,
+        root_vel: torch.Tensor | None = None,
+    ) -> None:
+        """Reset the envs of ``env_mask`` (N,) bool to the initial state (or the given one) and re-grasp the object.
+
+        The overrides have one row per env (N, ...); rows of envs outside the mask are ignored. ``root_pose`` is
+        relative to each env's origin. The object is placed at the end effector of the new configuration with the
+        gripper target closed ``initial_gripper_squeeze`` past the object's surface. Nothing is read back to the
+        host: the new state is computed for all envs and written where the mask is set, and the solver reset and
+        forward kinematics take the mask themselves, so an all-False mask changes nothing.
         """
         self.apply_model_changes()
-        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        if env_ids.numel() == 0:
-            return
-        count = env_ids.numel()
-        _check_shape("joint_pos", joint_pos, (count, go2_wx250s.NUM_ACTUATED))
-        _check_shape("joint_vel", joint_vel, (count, go2_wx250s.NUM_ACTUATED))
-        _check_shape("root_pose", root_pose, (count, 7))
-        _check_shape("root_vel", root_vel, (count, 6))
-        q = self._initial_joint_q[env_ids].clone()
+        n = self.num_envs
+        if env_mask.shape != (n,) or env_mask.dtype != torch.bool:
+            raise ValueError(f"env_mask must be a ({n},) bool tensor, got {env_mask.dtype} {tuple(env_mask.shape)}")
+        state = {"joint_pos": joint_pos, "joint_vel": joint_vel, "root_pose": root_pose, "root_vel": root_vel}
+        for name, value in state.items():
+            _check_shape(name, value, (n, *RESET_STATE_SHAPES[name]))
+        q = self._initial_joint_q.clone()
         if joint_pos is not None:
-            q[:, self.actuated_coords] = joint_pos
+            q[:, self._actuated_coord_slice] = joint_pos
             q[:, self.mimic_coord] = -joint_pos[:, self._gripper_index]
         if root_pose is not None:
             q[:, :7] = root_pose
-            q[:, :3] += self.env_origins[env_ids]
-        qd = torch.zeros(count, self.dofs_per_env, device=self.device)
+            q[:, :3] += self.env_origins
+        qd = torch.zeros(n, self.dofs_per_env, device=self.device)
         if joint_vel is not None:
-            qd[:, self.actuated_dofs] = joint_vel
+            qd[:, self._actuated_dof_slice] = joint_vel
         if root_vel is not None:
             qd[:, :6] = root_vel
-        world_mask = torch.zeros(self.num_envs + 1, dtype=torch.bool, device=self.device)
-        world_mask.index_fill_(0, env_ids, True)
+        selected = env_mask[:, None]
+        self._world_mask[:n].copy_(env_mask)
         # Clears MuJoCo's warm start and applied-force buffers, which would carry a NaN past the reset.
-        self.solver.reset(self.state, world_mask=wp.from_torch(world_mask), flags=0)
-        self._joint_q[env_ids] = q
-        self._joint_qd[env_ids] = qd
-        mask = torch.zeros(self.num_envs * 2, dtype=torch.bool, device=self.device)
-        mask.view(self.num_envs, 2).index_fill_(0, env_ids, True)
-        mask_wp = wp.from_torch(mask)
-        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
-        self._joint_q[env_ids, self.object_coord : self.object_coord + 7] = self.data.body_pose[env_ids, self.ee_body]
-        self._joint_qd[:, self.object_dof :].index_fill_(0, env_ids, 0.0)
-        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=mask_wp)
-        target = q[:, self.actuated_coords]
+        self.solver.reset(self.state, world_mask=self._world_mask_wp, flags=0)
+        assign_where(self._joint_q, env_mask, q)
+        assign_where(self._joint_qd, env_mask, qd)
+        self._fk_mask.view(n, -1).copy_(selected.expand(n, self._fk_mask.numel() // n))
+        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
+        object_q = self._joint_q[:, self.object_coord : self.object_coord + 7]
+        assign_where(object_q, env_mask, self.data.body_pose[:, self.ee_body])
+        self._joint_qd[:, self.object_dof :].masked_fill_(selected, 0.0)
+        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
+        target = q[:, self._actuated_coord_slice].clone()
         target[:, self._gripper_index] = self.default_joint_pos[self._gripper_index]
-        self.data.joint_target[env_ids] = target
-        self.data.object_wrench.index_fill_(0, env_ids, 0.0)
-        self.data.contact_force.index_fill_(0, env_ids, 0.0)
-        self.data.joint_torque[env_ids] = 0.0  # MuJoCo's last actuator forces, possibly NaN; recomputed next step
+        assign_where(self.data.joint_target, env_mask, target)
+        self.data.object_wrench.masked_fill_(selected, 0.0)
+        self.data.contact_force.masked_fill_(selected[:, :, None], 0.0)
+        self.data.joint_torque.masked_fill_(selected, 0.0)  # MuJoCo's last forces, possibly NaN; recomputed next step
         if self.tactile is not None:
-            self.tactile.sensor.reset(env_ids)
+            self.tactile.sensor.reset(env_mask)
 
     # ------------------------------------------------------------------ per-env randomisation
     def mark_model_changed(self, flags: int) -> None:
@@ -372,11 +409,24 @@ class Simulation:
         self._pending_model_flags |= int(flags)
 
     def apply_model_changes(self) -> None:
-        """Tell the solver about the recorded model changes; ``step`` and ``reset_envs`` call it first, so the
-        reset events of one env reset cost one notification together."""
-        if self._pending_model_flags:
-            flags, self._pending_model_flags = self._pending_model_flags, 0
-            self.solver.notify_model_changed(flags)
+        """Tell the solver about the recorded model changes; ``step`` and ``reset_masked`` call it first, so the
+        reset events of one step cost one notification together.
+
+        PD gains skip ``notify_model_changed``: for ``JOINT_DOF_FORCE_PROPERTIES`` it reads the joint-limit solref
+        arrays back to the host on every call (a validation in ``_update_solref_from_invweight0``), which would stall
+        the GPU queue on every step, since reset randomisation now runs on every step. The gains are published by
+        the solver's own actuator-gain conversion (``_update_joint_dof_force_properties``: Warp launches only).
+        Friction and pad stiffness (``SHAPE_PROPERTIES``) notify as usual: that path launches kernels only, reads
+        nothing back and does not rerun ``set_const`` (checked in Newton 1.8's source and by ``tests/test_sim.py``).
+        """
+        if not self._pending_model_flags:
+            return
+        flags, self._pending_model_flags = self._pending_model_flags, 0
+        gains = int(newton.ModelFlags.JOINT_DOF_FORCE_PROPERTIES)
+        if flags & ~gains:
+            self.solver.notify_model_changed(flags & ~gains)
+        if flags & gains:
+            self.solver._update_joint_dof_force_properties()
 
     def env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
         """(len(env_ids), len(names)) model shape indices of the named shapes in each of ``env_ids``."""
@@ -384,55 +434,66 @@ class Simulation:
             self._local_shapes[names] = torch.tensor([self.shape_names.index(n) for n in names], device=self.device)
         return env_ids[:, None] * self._shapes_per_env + self._local_shapes[names][None]
 
-    def set_friction(self, env_ids: torch.Tensor, group: str, mu: torch.Tensor) -> None:
+    def set_friction(self, envs: torch.Tensor, group: str, mu: torch.Tensor) -> None:
         """Per-env sliding friction of the feet (``"ground"``: feet outrank the ground plane in MuJoCo's contact
-        priority, so their coefficient is the foot-ground one) or of the pads (``"gripper"``)."""
+        priority, so their coefficient is the foot-ground one) or of the pads (``"gripper"``).
+
+        ``envs`` is an (N,) bool mask with ``mu`` (N,), or an index tensor with one ``mu`` per index; the other envs
+        keep their values bit for bit. So are the other setters'."""
         groups = {"ground": go2_wx250s.FOOT_GEOMS, "gripper": go2_wx250s.PAD_GEOMS}
         if group not in groups:
             raise ValueError(f"friction group {group!r} is unknown; allowed: {sorted(groups)}")
-        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        shapes = self.env_shapes(groups[group], env_ids).flatten()
-        per_shape = torch.as_tensor(mu, device=self.device, dtype=torch.float32).repeat_interleave(len(groups[group]))
-        wp.to_torch(self.model.shape_material_mu)[shapes] = per_shape
+        mask, mu = self._selection(envs, mu)
+        shapes = self.env_shapes(groups[group], self._all_envs)
+        self._shape_mu[shapes] = torch.where(mask[:, None], mu.float()[:, None], self._shape_mu[shapes])
         self.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
-    def set_body_mass_offset(self, env_ids: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
-        """Add ``delta_kg`` to a body's nominal mass per env, scaling its inertia in proportion."""
+    def set_body_mass_offset(self, envs: torch.Tensor, body: str, delta_kg: torch.Tensor) -> None:
+        """Add ``delta_kg`` to a body's nominal mass per env, scaling its inertia in proportion.
+
+        A mass change reruns MuJoCo's ``set_const`` (thousands of launches): randomise masses at startup, not at
+        reset, which on CUDA runs on every step."""
         if body not in self.body_names:
             raise ValueError(f"body {body!r} is unknown; allowed: {self.body_names}")
-        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        index = env_ids * self.bodies_per_env + self.body_names.index(body)
+        mask, delta_kg = self._selection(envs, delta_kg)
+        index = self._all_envs * self.bodies_per_env + self.body_names.index(body)
         nominal = self._nominal["body_mass"][index]
-        mass = (nominal + torch.as_tensor(delta_kg, device=self.device)).clamp_min(1e-3)
-        wp.to_torch(self.model.body_mass)[index] = mass
-        wp.to_torch(self.model.body_inv_mass)[index] = 1.0 / mass
+        mass = (nominal + delta_kg).clamp_min(1e-3)
         inertia = self._nominal["body_inertia"][index] * (mass / nominal)[:, None, None]
-        wp.to_torch(self.model.body_inertia)[index] = inertia
-        wp.to_torch(self.model.body_inv_inertia)[index] = torch.linalg.inv_ex(inertia).inverse  # no error sync
+        inverse_inertia = torch.linalg.inv_ex(inertia).inverse  # inv_ex: no error check, so no sync
+        new = {"body_mass": mass, "body_inv_mass": 1.0 / mass, "body_inertia": inertia}
+        new["body_inv_inertia"] = inverse_inertia
+        for name, value in new.items():
+            array = wp.to_torch(getattr(self.model, name))
+            array[index] = torch.where(rows(mask, value.ndim), value, array[index])
         self.mark_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
 
-    def set_pd_gain_scale(self, env_ids: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
+    def set_pd_gain_scale(self, envs: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
         """Scale the nominal PD stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``) per env."""
         groups = {"legs": slice(0, 12), "arm": slice(12, 18), "gripper": slice(18, 19)}
         if joint_group not in groups:
             raise ValueError(f"joint group {joint_group!r} is unknown; allowed: {sorted(groups)}")
-        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        dofs = (env_ids[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None]).flatten()
-        width = groups[joint_group].stop - groups[joint_group].start
-        per_dof = torch.as_tensor(scale, device=self.device, dtype=torch.float32).repeat_interleave(width)
-        for key, array in (("ke", self.model.joint_target_ke), ("kd", self.model.joint_target_kd)):
-            wp.to_torch(array)[dofs] = self._nominal[key][dofs] * per_dof
-        # The force-only flag republishes the actuator gains; JOINT_DOF_PROPERTIES would also recompute MuJoCo's
-        # inertia-dependent constants (set_const: thousands of launches), which gains do not change.
+        mask, scale = self._selection(envs, scale)
+        dofs = self._all_envs[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None]
+        for key, array in (("ke", self._target_ke), ("kd", self._target_kd)):
+            array[dofs] = torch.where(mask[:, None], self._nominal[key][dofs] * scale.float()[:, None], array[dofs])
+        # JOINT_DOF_PROPERTIES would also recompute MuJoCo's inertia-dependent constants (set_const: thousands of
+        # launches), which gains do not change; apply_model_changes publishes only the actuator gains.
         self.mark_model_changed(newton.ModelFlags.JOINT_DOF_FORCE_PROPERTIES)
 
-    def randomize_tactile(self, env_ids: torch.Tensor, generator: torch.Generator | None = None) -> None:
+    def randomize_tactile(self, envs: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
         """Draw each env's pad stiffness and penetration allowance and apply the stiffness to the pad contacts."""
         if self.tactile is None:
             raise RuntimeError("this scene has no tactile sensor (SceneCfg.tactile is None)")
-        env_ids = torch.as_tensor(env_ids, device=self.device, dtype=torch.long)
-        self.tactile.sensor.randomize(env_ids, generator)
-        self.tactile.apply_pad_stiffness(self, env_ids)
+        mask = as_env_mask(envs, self.num_envs, self.device)
+        self.tactile.sensor.randomize(mask, generator)
+        self.tactile.apply_pad_stiffness(self, mask)
+
+    def _selection(self, envs: torch.Tensor, values: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """A setter's (N,) mask and (N,) values from a mask or an index tensor and its values."""
+        envs = torch.as_tensor(envs, device=self.device)
+        values = torch.as_tensor(values, device=self.device)
+        return as_env_mask(envs, self.num_envs, self.device), per_env_rows(values, envs, self.num_envs)
 
     def nonfinite_envs(self) -> torch.Tensor:
         """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``."""

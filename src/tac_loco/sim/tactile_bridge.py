@@ -86,6 +86,7 @@ class TactileBridge:
         self.mesh_ids = torch.zeros(n, dtype=torch.int32, device=device) if meshes else None
         self._pad_shapes = sim.env_shapes(go2_wx250s.PAD_GEOMS, torch.arange(n, device=device))  # (N, 2)
         self._nominal_timeconst = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
+        self._solref = wp.to_torch(sim.model.mujoco.solref)
 
     def update(self, sim) -> None:
         """Gather the inputs from ``sim.state`` and recompute the raw maps (Warp launches only)."""
@@ -114,13 +115,15 @@ class TactileBridge:
             self.mesh_ids,
         )  # fmt: skip
 
-    def apply_pad_stiffness(self, sim, env_ids: torch.Tensor) -> None:
-        """Write the sensor's per-env pad stiffness into the pads' MuJoCo contact time constant."""
-        solref = wp.to_torch(sim.model.mujoco.solref)
-        timeconst = pad_solref_timeconst(self.sensor.stiffness[env_ids], self.sensor.cfg, self._nominal_timeconst,
-                                         sim.physics_dt)  # fmt: skip
-        shapes = self._pad_shapes[env_ids]
-        solref[shapes.flatten(), 0] = timeconst.repeat_interleave(NUM_FINGERS)
+    def apply_pad_stiffness(self, sim, env_mask: torch.Tensor) -> None:
+        """Write the sensor's pad stiffness into the pads' MuJoCo contact time constant for the envs of
+        ``env_mask`` (N,) bool; the other envs keep theirs bit for bit."""
+        cfg = self.sensor.cfg
+        timeconst = pad_solref_timeconst(self.sensor.stiffness, cfg, self._nominal_timeconst, sim.physics_dt)
+        shapes = self._pad_shapes.flatten()
+        current = self._solref[shapes, 0].view(sim.num_envs, NUM_FINGERS)
+        new = torch.where(env_mask[:, None], timeconst[:, None], current)
+        self._solref[shapes, 0] = new.flatten()
         sim.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
 

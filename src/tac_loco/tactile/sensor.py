@@ -12,6 +12,7 @@ import warp as wp
 from tac_loco.robots.go2_wx250s import TAXEL_GRID
 from tac_loco.tactile.kernels import BOX, CAPSULE, CYLINDER, MESH, SPHERE, MeshGrid, mesh_grid_samples, taxel_forces
 from tac_loco.tactile.layout import NUM_TAXELS, TaxelLayout, flat_layout
+from tac_loco.utils.masked import as_env_mask, assign_where
 
 NUM_FINGERS = 2
 """Finger 0 is the left pad, finger 1 the right."""
@@ -193,19 +194,22 @@ class TactileSensor:
             obs *= torch.rand(obs.shape, device=self.device, generator=generator) >= self.cfg.dropout_prob
         return obs.clamp_(0.0, 1.0).view(self.num_envs, OBS_DIM)
 
-    def reset(self, env_ids: torch.Tensor | None = None) -> None:
-        """Clear the maps of ``env_ids`` (all envs if None), so a new episode starts without stale contact."""
-        if env_ids is None:
+    def reset(self, envs: torch.Tensor | None = None) -> None:
+        """Clear the maps of ``envs`` (an (N,) bool mask or an index tensor; all envs if None), so a new episode
+        starts without stale contact."""
+        if envs is None:
             self.forces.zero_()
         else:
-            self.forces.index_fill_(0, env_ids, 0.0)
+            self.forces.masked_fill_(as_env_mask(envs, self.num_envs, self.device)[:, None, None, None], 0.0)
 
-    def randomize(self, env_ids: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
-        """Draw pad stiffness and penetration allowance uniformly from the cfg ranges for ``env_ids`` (all if None)."""
-        ids = torch.arange(self.num_envs, device=self.device) if env_ids is None else env_ids
+    def randomize(self, envs: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
+        """Draw pad stiffness and penetration allowance uniformly from the cfg ranges for ``envs`` (an (N,) bool
+        mask or an index tensor; all if None). Draws are made for every env and kept where selected, so nothing is
+        read back from the device; the buffers are written in place (the captured sensor kernel reads them)."""
+        mask = as_env_mask(envs, self.num_envs, self.device)
         for buffer, (lo, hi) in ((self.stiffness, self.cfg.stiffness_range), (self.offset, self.cfg.offset_range)):
-            u = torch.rand(ids.shape, device=self.device, generator=generator)
-            buffer[ids] = lo + (hi - lo) * u
+            u = torch.rand(self.num_envs, device=self.device, generator=generator)
+            assign_where(buffer, mask, lo + (hi - lo) * u)
 
 
 def build_mesh_grids(

@@ -8,6 +8,7 @@ import torch
 
 from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
 from tac_loco.managers import CommandTerm
+from tac_loco.utils.masked import assign_where, masked_mean
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -23,17 +24,19 @@ class UniformVelocityCommand(CommandTerm):
         self._error_sum = torch.zeros_like(self.command)
         self._steps = torch.zeros(env.num_envs, device=env.device)
 
-    def resample(self, env_ids: torch.Tensor, lin_vel_x: tuple[float, float], ang_vel_z: tuple[float, float]) -> None:
-        self.command[env_ids, 0] = torch.empty(len(env_ids), device=self.env.device).uniform_(*lin_vel_x)
-        self.command[env_ids, 1] = torch.empty(len(env_ids), device=self.env.device).uniform_(*ang_vel_z)
+    def resample(self, env_mask: torch.Tensor, lin_vel_x: tuple[float, float], ang_vel_z: tuple[float, float]) -> None:
+        draws = torch.empty_like(self.command)
+        draws[:, 0].uniform_(*lin_vel_x)
+        draws[:, 1].uniform_(*ang_vel_z)
+        assign_where(self.command, env_mask, draws)
 
     def update(self) -> None:
         measured = torch.stack((base_lin_vel(self.env)[:, 0], base_ang_vel(self.env)[:, 2]), dim=1)
         self._error_sum += (measured - self.command).abs()
         self._steps += 1.0
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        mean_error = (self._error_sum[env_ids] / self._steps[env_ids].clamp(min=1.0).unsqueeze(1)).mean(dim=0)
-        self._error_sum.index_fill_(0, env_ids, 0.0)
-        self._steps.index_fill_(0, env_ids, 0.0)
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        mean_error = masked_mean(self._error_sum / self._steps.clamp(min=1.0).unsqueeze(1), env_mask)
+        self._error_sum.masked_fill_(env_mask[:, None], 0.0)
+        self._steps.masked_fill_(env_mask, 0.0)
         return {"error_lin_vel_x": mean_error[0], "error_ang_vel_z": mean_error[1]}

@@ -1,6 +1,7 @@
-"""Event terms: ``func(env, env_ids, **params)``. Reset events return initial-state overrides for the one
-simulation reset; randomisation goes through the simulation's per-env setters, which change Newton's model arrays in
-place (no model rebuild)."""
+"""Event terms: ``func(env, env_mask, **params)`` with ``env_mask`` (N,) bool. Draws are made for every env; the
+simulation keeps them where the mask is set. Reset events return initial-state overrides (one row per env) for the
+one simulation reset; randomisation goes through the simulation's per-env setters, which change Newton's model
+arrays in place (no model rebuild)."""
 
 from __future__ import annotations
 
@@ -21,13 +22,13 @@ def _uniform(value_range: tuple[float, float], shape: tuple[int, ...], device: s
 
 def reset_joints_around_default(
     env: ManagerBasedRlEnv,
-    env_ids: torch.Tensor,
+    env_mask: torch.Tensor,
     position_range: tuple[float, float],
     velocity_range: tuple[float, float],
     joint_names: tuple[str, ...] = ACTUATED_JOINTS,
 ) -> dict[str, torch.Tensor]:
     """Default pose plus uniform offsets on ``joint_names`` (clamped to the limits), uniform velocities there."""
-    sim, index, count = env.sim, joint_index(joint_names, env.device), len(env_ids)
+    sim, index, count = env.sim, joint_index(joint_names, env.device), env.num_envs
     joint_pos = sim.default_joint_pos.expand(count, -1).clone()
     joint_vel = torch.zeros_like(joint_pos)
     selected = joint_pos[:, index]
@@ -38,21 +39,22 @@ def reset_joints_around_default(
 
 
 def randomize_friction(
-    env: ManagerBasedRlEnv, env_ids: torch.Tensor, group: str, mu_range: tuple[float, float]
+    env: ManagerBasedRlEnv, env_mask: torch.Tensor, group: str, mu_range: tuple[float, float]
 ) -> None:
     """Friction coefficient of a contact group (``ground`` or ``gripper``), one draw per env."""
-    env.sim.set_friction(env_ids, group, _uniform(mu_range, (len(env_ids),), env.device))
+    env.sim.set_friction(env_mask, group, _uniform(mu_range, (env.num_envs,), env.device))
 
 
 def randomize_body_mass(
-    env: ManagerBasedRlEnv, env_ids: torch.Tensor, body: str, delta_range: tuple[float, float]
+    env: ManagerBasedRlEnv, env_mask: torch.Tensor, body: str, delta_range: tuple[float, float]
 ) -> None:
-    """Mass offset (kg) of one body from its nominal mass, one draw per env."""
-    env.sim.set_body_mass_offset(env_ids, body, _uniform(delta_range, (len(env_ids),), env.device))
+    """Mass offset (kg) of one body from its nominal mass, one draw per env. Use it at ``startup``: a mass change
+    reruns MuJoCo's constants, and on CUDA ``reset`` events run on every step."""
+    env.sim.set_body_mass_offset(env_mask, body, _uniform(delta_range, (env.num_envs,), env.device))
 
 
 def randomize_pd_gains(
-    env: ManagerBasedRlEnv, env_ids: torch.Tensor, joint_group: str, scale_range: tuple[float, float]
+    env: ManagerBasedRlEnv, env_mask: torch.Tensor, joint_group: str, scale_range: tuple[float, float]
 ) -> None:
     """One multiplier of the nominal stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``)."""
-    env.sim.set_pd_gain_scale(env_ids, joint_group, _uniform(scale_range, (len(env_ids),), env.device))
+    env.sim.set_pd_gain_scale(env_mask, joint_group, _uniform(scale_range, (env.num_envs,), env.device))

@@ -13,6 +13,7 @@ import torch
 
 from tac_loco.managers import CommandTerm
 from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
+from tac_loco.utils.masked import assign_where, masked_mean
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -45,19 +46,20 @@ class EeTrajectoryCommand(CommandTerm):
 
     def resample(
         self,
-        env_ids: torch.Tensor,
+        env_mask: torch.Tensor,
         x_range: tuple[float, float],
         y_range: tuple[float, float],
         z_range: tuple[float, float],
         duration_range: tuple[float, float],
     ) -> None:
-        count, device = len(env_ids), self.env.device
-        self.start[env_ids] = ee_position_b(self.env)[env_ids]
+        assign_where(self.start, env_mask, ee_position_b(self.env))
+        target = torch.empty_like(self.target)
         for axis, value_range in enumerate((x_range, y_range, z_range)):
-            self.target[env_ids, axis] = torch.empty(count, device=device).uniform_(*value_range)
-        self.duration[env_ids] = torch.empty(count, device=device).uniform_(*duration_range)
-        self.elapsed.index_fill_(0, env_ids, 0.0)
-        self.command[env_ids] = self.start[env_ids]
+            target[:, axis].uniform_(*value_range)
+        assign_where(self.target, env_mask, target)
+        assign_where(self.duration, env_mask, torch.empty_like(self.duration).uniform_(*duration_range))
+        self.elapsed.masked_fill_(env_mask, 0.0)
+        assign_where(self.command, env_mask, self.start)
 
     def update(self) -> None:
         self.elapsed += self.env.step_dt
@@ -66,8 +68,8 @@ class EeTrajectoryCommand(CommandTerm):
         self._error_sum += (ee_position_b(self.env) - self.command).norm(dim=1)
         self._steps += 1.0
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        mean_error = (self._error_sum[env_ids] / self._steps[env_ids].clamp(min=1.0)).mean()
-        self._error_sum.index_fill_(0, env_ids, 0.0)
-        self._steps.index_fill_(0, env_ids, 0.0)
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        mean_error = masked_mean(self._error_sum / self._steps.clamp(min=1.0), env_mask)
+        self._error_sum.masked_fill_(env_mask, 0.0)
+        self._steps.masked_fill_(env_mask, 0.0)
         return {"error_ee_position": mean_error}

@@ -19,6 +19,7 @@ import torch
 import warp as wp
 
 from tac_loco.managers import EventTermCfg
+from tac_loco.utils.masked import assign_where
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -115,15 +116,17 @@ class ObjectPullForce:
     def __call__(
         self,
         env: ManagerBasedRlEnv,
-        env_ids: torch.Tensor,
+        env_mask: torch.Tensor,
         stiffness_range: tuple[float, float],
         damping_range: tuple[float, float],
         threshold_range: tuple[float, float],
     ) -> None:
-        count = (len(env_ids),)
-        self.stiffness[env_ids] = torch.empty(count, device=env.device).uniform_(*stiffness_range)
-        self.damping[env_ids] = torch.empty(count, device=env.device).uniform_(*damping_range)
-        self.threshold[env_ids] = torch.empty(count, device=env.device).uniform_(*threshold_range)
-        self._needs_anchor.index_fill_(0, env_ids, 1)
-        self._released.index_fill_(0, env_ids, 0)
-        self.force.index_fill_(0, env_ids, 0.0)
+        """Draw (k, c, F_thr) for the envs of ``env_mask`` and re-arm their anchor and latch, in place: the force
+        kernel of the captured graph reads these buffers."""
+        ranges = {"stiffness": stiffness_range, "damping": damping_range, "threshold": threshold_range}
+        for name, value_range in ranges.items():
+            buffer = getattr(self, name)
+            assign_where(buffer, env_mask, torch.empty_like(buffer).uniform_(*value_range))
+        self._needs_anchor.masked_fill_(env_mask, 1)
+        self._released.masked_fill_(env_mask, 0)
+        self.force.masked_fill_(env_mask[:, None], 0.0)

@@ -59,9 +59,11 @@ class FootTimers:
         self.air_time = torch.where(contact, 0.0, self.air_time + dt)
         self.contact_time = torch.where(contact, self.contact_time + dt, 0.0)
 
-    def reset(self, env_ids: torch.Tensor) -> None:
-        """A new episode starts with no swing or stance history (the first step then starts the clocks)."""
-        self.air_time.index_fill_(0, env_ids, 0.0)
-        self.contact_time.index_fill_(0, env_ids, 0.0)
-        self.last_air_time.index_fill_(0, env_ids, 0.0)
-        self.touchdown.index_fill_(0, env_ids, False)
+    def reset(self, env_mask: torch.Tensor) -> None:
+        """A new episode starts with no swing or stance history (the first step then starts the clocks) in the envs
+        of ``env_mask`` (N,) bool."""
+        selected = env_mask[:, None]
+        self.air_time.masked_fill_(selected, 0.0)
+        self.contact_time.masked_fill_(selected, 0.0)
+        self.last_air_time.masked_fill_(selected, 0.0)
+        self.touchdown.masked_fill_(selected, False)

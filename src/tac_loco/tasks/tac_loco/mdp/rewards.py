@@ -119,8 +119,9 @@ class JointAccelerationL2:
         self._previous.copy_(velocity)
         return (acceleration**2).sum(dim=1)
 
-    def reset(self, env_ids: torch.Tensor) -> None:
-        self._previous[env_ids] = self._env.sim.data.joint_vel[env_ids][:, self._index]
+    def reset(self, env_mask: torch.Tensor) -> None:
+        velocity = self._env.sim.data.joint_vel[:, self._index]
+        torch.where(env_mask[:, None], velocity, self._previous, out=self._previous)
 
 
 class FeetAirTime:
@@ -139,8 +140,8 @@ class FeetAirTime:
         error = (touchdown * (self.timers.last_air_time - target) ** 2).sum(dim=1)
         return (1.0 - scale * error / touchdown.sum(dim=1).clamp(min=1.0)).clamp(min=0.0)
 
-    def reset(self, env_ids: torch.Tensor) -> None:
-        self.timers.reset(env_ids)
+    def reset(self, env_mask: torch.Tensor) -> None:
+        self.timers.reset(env_mask)
 
 
 class FeetGait:
@@ -166,5 +167,5 @@ class FeetGait:
         anti = ((air[:, ai] - contact[:, aj]) ** 2).clamp(max=cap) + ((contact[:, ai] - air[:, aj]) ** 2).clamp(max=cap)
         return torch.exp(-torch.cat((sync, anti), dim=1) / sigma).prod(dim=1)
 
-    def reset(self, env_ids: torch.Tensor) -> None:
-        self.timers.reset(env_ids)
+    def reset(self, env_mask: torch.Tensor) -> None:
+        self.timers.reset(env_mask)

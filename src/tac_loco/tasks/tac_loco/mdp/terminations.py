@@ -14,6 +14,7 @@ import torch
 from tac_loco.envs.mdp.observations import projected_gravity
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
 from tac_loco.sim.contact_forces import CONTACT_SLOTS
+from tac_loco.utils.masked import assign_where, masked_mean
 from tac_loco.utils.math import frame_relative_position
 
 if TYPE_CHECKING:
@@ -22,6 +23,8 @@ if TYPE_CHECKING:
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
 TRUNK_SLOT = CONTACT_SLOTS.index("trunk")
+METRICS = ("success", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
+"""The per-episode grasp metrics, logged as ``Metrics/object_lost/<name>`` and kept per env in ``last_episode``."""
 
 
 def trajectory_complete(env: ManagerBasedRlEnv, command_name: str = "ee_position") -> torch.Tensor:
@@ -53,11 +56,10 @@ class GraspMonitor:
         self._force_sum = torch.zeros(n, device=device)
         self._width_sum = torch.zeros(n, device=device)
         self._steps = torch.zeros(n, device=device)
-        self.last_episode: dict[str, torch.Tensor] = {
-            key: torch.zeros(n, device=device)
-            for key in ("success", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
-        }
-        """Per-env metrics of each env's most recently ended episode (for evaluation)."""
+        self._last_episode = torch.zeros(n, len(METRICS), device=device)
+        self.last_episode: dict[str, torch.Tensor] = {key: self._last_episode[:, i] for i, key in enumerate(METRICS)}
+        """Per-env metrics of each env's most recently ended episode (for evaluation): (N,) column views of one
+        buffer that a reset updates in place."""
 
     def __call__(
         self, env: ManagerBasedRlEnv, loss_distance: float, grace_period_s: float, command_name: str = "ee_position"
@@ -76,27 +78,28 @@ class GraspMonitor:
         self._steps += held.float()
         return self.time_since_loss >= grace_period_s
 
-    def episode_metrics(self, env_ids: torch.Tensor, command_name: str = "ee_position") -> dict[str, torch.Tensor]:
-        """Per-env metrics of the ending episodes (call before ``reset``)."""
-        progress = self.env.command_manager.get_term(command_name).progress[env_ids]
-        lost = self.lost[env_ids]
-        steps = self._steps[env_ids].clamp(min=1.0)
+    def episode_metrics(self, command_name: str = "ee_position") -> dict[str, torch.Tensor]:
+        """Per-env (N,) metrics of every env's running episode, as if it ended now (``reset`` keeps those of the
+        envs it resets)."""
+        progress = self.env.command_manager.get_term(command_name).progress
+        steps = self._steps.clamp(min=1.0)
         return {
-            "success": (~lost & (progress >= 1.0)).float(),
-            "progress_at_failure": torch.where(lost, self.progress_at_loss[env_ids], progress),
-            "mean_grasp_force": self._force_sum[env_ids] / steps,
-            "mean_gripper_width": self._width_sum[env_ids] / steps,
+            "success": (~self.lost & (progress >= 1.0)).float(),
+            "progress_at_failure": torch.where(self.lost, self.progress_at_loss, progress),
+            "mean_grasp_force": self._force_sum / steps,
+            "mean_gripper_width": self._width_sum / steps,
         }
 
-    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
-        per_env = self.episode_metrics(env_ids)
-        for key, value in per_env.items():
-            self.last_episode[key][env_ids] = value
-        metrics = {key: value.mean() for key, value in per_env.items()}
-        self.lost.index_fill_(0, env_ids, False)
-        self.time_since_loss.index_fill_(0, env_ids, 0.0)
-        self.progress_at_loss.index_fill_(0, env_ids, 1.0)
-        self._force_sum.index_fill_(0, env_ids, 0.0)
-        self._width_sum.index_fill_(0, env_ids, 0.0)
-        self._steps.index_fill_(0, env_ids, 0.0)
+    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Keep the metrics of the episodes ending in ``env_mask`` in ``last_episode`` and return their means."""
+        ending = self.episode_metrics()
+        per_env = torch.stack([ending[key] for key in METRICS], dim=1)
+        assign_where(self._last_episode, env_mask, per_env)
+        metrics = dict(zip(METRICS, masked_mean(per_env, env_mask).unbind(), strict=True))
+        self.lost.masked_fill_(env_mask, False)
+        self.time_since_loss.masked_fill_(env_mask, 0.0)
+        self.progress_at_loss.masked_fill_(env_mask, 1.0)
+        self._force_sum.masked_fill_(env_mask, 0.0)
+        self._width_sum.masked_fill_(env_mask, 0.0)
+        self._steps.masked_fill_(env_mask, 0.0)
         return metrics
