@@ -5,8 +5,9 @@
 ``env_steps_per_s`` times ``env.step`` (actions, ``sim.step()``, terminations, rewards, resets, commands, events,
 observations); ``physics_env_steps_per_s`` times ``sim.step()`` alone on the same simulation. Both count control
 steps times envs. ``manager_overhead`` is the extra time per step the managers add, as a fraction of physics.
-On CUDA, ``host_syncs`` lists the source lines where one env step made the host wait for the GPU (PyTorch's sync
-debug mode), with how often each did: each one stops the host from queueing work ahead of the GPU.
+On CUDA, ``host_syncs`` lists the source lines where one env step made the host wait for the GPU, with how often each
+did: PyTorch's sync debug mode catches torch's reads, and Warp's (``wp.array.numpy``, ``wp.synchronize*``) are
+counted at their caller. Each one stops the host from queueing work ahead of the GPU; the env step should have none.
 """
 
 from __future__ import annotations
@@ -15,11 +16,13 @@ import argparse
 import collections
 import json
 import time
+import traceback
 import warnings
 from collections.abc import Callable
 
 import gymnasium
 import torch
+import warp as wp
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.inspect import stdout_to_stderr
@@ -45,6 +48,20 @@ def _host_syncs(function: Callable[[], object], device: str) -> dict[str, int]:
     """``file:line`` -> count of the synchronising CUDA calls made by one call of ``function``."""
     if not device.startswith("cuda"):
         return {}
+    lines: collections.Counter = collections.Counter()
+    patched = [(wp.array, "numpy"), (wp, "synchronize"), (wp, "synchronize_device")]
+    originals = [getattr(owner, name) for owner, name in patched]
+
+    def counted(original: Callable) -> Callable:
+        def call(*args, **kwargs):
+            caller = traceback.extract_stack(limit=2)[0]
+            lines[f"{caller.filename.split('/src/')[-1]}:{caller.lineno} (warp)"] += 1
+            return original(*args, **kwargs)
+
+        return call
+
+    for (owner, name), original in zip(patched, originals, strict=True):
+        setattr(owner, name, counted(original))
     torch.cuda.set_sync_debug_mode("warn")
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -52,9 +69,9 @@ def _host_syncs(function: Callable[[], object], device: str) -> dict[str, int]:
             function()
     finally:
         torch.cuda.set_sync_debug_mode("default")
-    lines = collections.Counter(
-        f"{w.filename.split('/src/')[-1]}:{w.lineno}" for w in caught if "synchroniz" in str(w.message)
-    )
+        for (owner, name), original in zip(patched, originals, strict=True):
+            setattr(owner, name, original)
+    lines.update(f"{w.filename.split('/src/')[-1]}:{w.lineno}" for w in caught if "synchroniz" in str(w.message))
     return dict(lines.most_common())
 
 

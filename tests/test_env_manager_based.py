@@ -30,6 +30,8 @@ from tac_loco.managers import (
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 
 TRACE: list[str] = []
+STEP_WITH_RESET = ["actions", "sim.step", "terminations", "rewards", "curriculum", "event.reset", "sim.reset"]
+STEP_WITH_RESET += ["command.resample", "command.update", "event.interval", "observations"]
 
 
 class TracedSim(FakeSimulation):
@@ -94,11 +96,7 @@ def test_step_order():
     env = ManagerBasedRlEnv(traced_cfg(), sim=TracedSim(2))
     TRACE.clear()
     env.step(zero_actions(env))
-    assert TRACE == [
-        "actions", "sim.step", "terminations", "rewards",
-        "curriculum", "event.reset", "sim.reset", "command.resample",
-        "command.update", "event.interval", "observations",
-    ]  # fmt: skip
+    assert TRACE == STEP_WITH_RESET
     TRACE.clear()
     env.step(zero_actions(env))
     assert TRACE == [
@@ -110,6 +108,17 @@ def test_step_order():
         "event.interval",
         "observations",
     ]
+
+
+def test_step_order_without_host_checks_resets_on_every_step():
+    """The CUDA path: no host check skips the reset, which runs for an all-False mask too (changing nothing)."""
+    env = ManagerBasedRlEnv(traced_cfg(), sim=TracedSim(2))
+    env.host_checks = False
+    for _ in range(2):
+        TRACE.clear()
+        env.step(zero_actions(env))
+        assert TRACE == STEP_WITH_RESET
+    assert env.episode_length_buf.tolist() == [1, 2]
 
 
 def test_vec_env_interface():

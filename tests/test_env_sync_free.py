@@ -141,7 +141,7 @@ def no_host_reads(monkeypatch: pytest.MonkeyPatch):
         return raiser
 
     with monkeypatch.context() as patch:
-        for name in ("item", "__bool__", "__int__", "__float__", "nonzero", "tolist", "cpu", "numpy"):
+        for name in ("item", "__bool__", "__int__", "__float__", "__index__", "nonzero", "tolist", "cpu", "numpy"):
             patch.setattr(torch.Tensor, name, refuse(f"Tensor.{name}"))
         patch.setattr(torch, "nonzero", refuse("torch.nonzero"))
         patch.setattr(wp.array, "numpy", refuse("wp.array.numpy"))

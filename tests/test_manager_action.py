@@ -62,7 +62,9 @@ def test_non_contiguous_joint_selection():
 
 def test_wrong_action_shape_is_rejected():
     env = make_fake_env(2)
-    with pytest.raises(ValueError, match=r"action must have shape \(num_envs, num_actions\) = \(2, 19\), got \(2, 18\)"):
+    with pytest.raises(
+        ValueError, match=r"action must have shape \(num_envs, num_actions\) = \(2, 19\), got \(2, 18\)"
+    ):
         env.step(torch.zeros(2, 18))
     with pytest.raises(ValueError, match=r"= \(2, 19\), got \(19,\)"):
         env.step(env.single_action_space.sample())

@@ -4,6 +4,7 @@ import pytest
 import torch
 import warp as wp
 
+from tac_loco.robots import go2_wx250s
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NUM_ACTUATED
 from tac_loco.sim import CONTACT_SLOTS, PhysicsCfg, SceneCfg, Simulation
 
@@ -135,3 +136,27 @@ def test_reset_randomisation_tells_the_solver_once_and_skips_mujoco_constants(si
     sim.set_body_mass_offset(ids, "base", torch.tensor([0.0]))
     sim.step()
     assert len(notified) == 2 and const_passes == [1]  # a mass change does need MuJoCo's constants
+
+
+def test_masked_setters_and_reset_read_nothing_back_and_reach_mujoco(sim, monkeypatch):
+    """On CUDA the reset randomisation runs on every step, so the setters, the one model notification per step and
+    the masked reset must not wait for the GPU: every Warp read-back raises here."""
+    mask = torch.tensor([False, True, False])
+    gains_before = sim.solver.mjw_model.actuator_gainprm.numpy()[:, :, 0].copy()
+    with monkeypatch.context() as patch:
+        for owner, name in ((wp.array, "numpy"), (wp, "synchronize"), (wp, "synchronize_device")):
+            patch.setattr(owner, name, lambda *a, _name=name, **k: pytest.fail(f"{_name} read the device back"))
+        sim.set_friction(mask, "ground", torch.full((3,), 0.7))
+        sim.set_pd_gain_scale(mask, "legs", torch.full((3,), 1.1))
+        sim.randomize_tactile(mask)
+        sim.reset_masked(mask)
+        sim.reset_masked(torch.zeros(3, dtype=torch.bool))
+    gains = sim.solver.mjw_model.actuator_gainprm.numpy()[:, :12, 0]
+    assert gains[1] == pytest.approx(1.1 * sim._nominal["ke"].view(3, -1)[1, sim.actuated_dofs[:12]].numpy())
+    assert (gains[[0, 2]] == gains_before[[0, 2], :12]).all()
+    feet = sim.env_shapes(go2_wx250s.FOOT_GEOMS, torch.arange(3))
+    assert sim._shape_mu[feet][1].tolist() == pytest.approx([0.7] * 4)
+    with pytest.raises(ValueError, match=r"env_mask must be a \(3,\) bool tensor, got torch.int64 \(3,\)"):
+        sim.reset_masked(torch.zeros(3, dtype=torch.long))
+    with pytest.raises(ValueError, match=r"joint_vel has shape \(1, 19\); expected \(3, 19\)"):
+        sim.reset_masked(mask, joint_vel=torch.zeros(1, NUM_ACTUATED))

@@ -120,6 +120,7 @@ class Simulation:
         self._target_ke = wp.to_torch(self.model.joint_target_ke)
         self._target_kd = wp.to_torch(self.model.joint_target_kd)
         self._all_envs = torch.arange(self.num_envs, device=self.device)
+        self._index_cache: dict[tuple[str, str], torch.Tensor] = {}
         # Reset masks in the layouts the solver reset (worlds plus the global one) and forward kinematics
         # (articulations) take, written in place so the Warp views stay valid.
         self._world_mask = torch.zeros(self.num_envs + 1, dtype=torch.bool, device=self.device)
@@ -444,7 +445,7 @@ class Simulation:
         if group not in groups:
             raise ValueError(f"friction group {group!r} is unknown; allowed: {sorted(groups)}")
         mask, mu = self._selection(envs, mu)
-        shapes = self.env_shapes(groups[group], self._all_envs)
+        shapes = self._every_env(("shapes", group), lambda: self.env_shapes(groups[group], self._all_envs))
         self._shape_mu[shapes] = torch.where(mask[:, None], mu.float()[:, None], self._shape_mu[shapes])
         self.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
@@ -474,7 +475,10 @@ class Simulation:
         if joint_group not in groups:
             raise ValueError(f"joint group {joint_group!r} is unknown; allowed: {sorted(groups)}")
         mask, scale = self._selection(envs, scale)
-        dofs = self._all_envs[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None]
+        dofs = self._every_env(
+            ("dofs", joint_group),
+            lambda: self._all_envs[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None],
+        )
         for key, array in (("ke", self._target_ke), ("kd", self._target_kd)):
             array[dofs] = torch.where(mask[:, None], self._nominal[key][dofs] * scale.float()[:, None], array[dofs])
         # JOINT_DOF_PROPERTIES would also recompute MuJoCo's inertia-dependent constants (set_const: thousands of
@@ -488,6 +492,12 @@ class Simulation:
         mask = as_env_mask(envs, self.num_envs, self.device)
         self.tactile.sensor.randomize(mask, generator)
         self.tactile.apply_pad_stiffness(self, mask)
+
+    def _every_env(self, key: tuple[str, str], build: Callable[[], torch.Tensor]) -> torch.Tensor:
+        """An (N, k) model index tensor of every env, built once per key: the setters run on every step on CUDA."""
+        if key not in self._index_cache:
+            self._index_cache[key] = build()
+        return self._index_cache[key]
 
     def _selection(self, envs: torch.Tensor, values: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """A setter's (N,) mask and (N,) values from a mask or an index tensor and its values."""
