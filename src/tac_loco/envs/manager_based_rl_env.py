@@ -208,13 +208,9 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         return log, dict.fromkeys(self._episode_keys, self._no_count)
 
     def _as_action(self, action: torch.Tensor | np.ndarray) -> torch.Tensor:
+        """A float32 tensor on the env's device; the action manager checks its shape."""
         if isinstance(action, np.ndarray):
             action = torch.from_numpy(action)
         elif not isinstance(action, torch.Tensor):
             raise TypeError(f"action must be a torch.Tensor or a numpy array, got {type(action).__name__}")
-        if action.shape != (self.num_envs, self.num_actions):
-            raise ValueError(
-                f"action must have shape (num_envs, num_actions) = ({self.num_envs}, {self.num_actions}), "
-                f"got {tuple(action.shape)}"
-            )
         return action.to(device=self.device, dtype=torch.float32)
