@@ -185,7 +185,7 @@ def test_nonfinite_actions_reset_the_env_and_keep_rewards_and_observations_finit
     obs, reward, dones, extras = env2.step(actions)
     assert dones.tolist() == [False, True] and not extras["time_outs"].any()
     assert torch.isfinite(reward).all() and reward[1] == 0.0
-    assert all(torch.isfinite(obs[group]).all() for group in obs.keys())
+    assert all(torch.isfinite(value).all() for value in obs.values())
     assert env2.termination_manager.term_dones[:, -1].tolist() == [False, True]  # the nonfinite_action column
     assert extras["log"]["Episode_Termination/nonfinite_action"].item() == 1.0
     assert extras["log_counts"]["Episode_Termination/nonfinite_action"].item() == 1
