@@ -3,13 +3,14 @@
     python play.py task=tac_loco env.num_envs=2 sim.device=cpu play.steps=100 play.policy=zero play.rrd=out.rrd
 
 ``play.policy`` is ``zero`` (default-pose targets), ``random`` (uniform actions in [-1, 1]) or a checkpoint path.
-Without ``play.rrd`` a rerun viewer is spawned; with it the recording goes to that file (headless).
+Without ``play.rrd`` a rerun viewer is spawned; where none can be (no display, no ``rerun`` executable), the
+recording goes to ``<task name>_play.rrd`` in the working folder instead, and play says so. A recording file is
+replaced only once the rollout completed, so a failed run leaves an existing file as it was.
 """
 
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 import hydra
@@ -17,62 +18,68 @@ import torch
 from omegaconf import DictConfig
 
 from tac_loco.launch import make_task_env, resolve_device
+from tac_loco.policies import check_policy, make_policy
+from tac_loco.run_checks import RunConfigError, check_run_cfg
 
-POLICIES = ("zero", "random")
 PLAY_NUM_ENVS = 2
+FALLBACK_RRD = "{task}_play.rrd"
+"""Where the recording goes when ``play.rrd`` is null and no viewer can be spawned (in the working folder)."""
 
 
-def check_policy(name: str) -> None:
-    """Fail before the (slow) env build when ``play.policy`` names nothing usable."""
-    if name not in POLICIES and not Path(name).is_file():
-        raise FileNotFoundError(
-            f"play.policy={name!r} is neither a built-in policy {list(POLICIES)} nor an existing checkpoint file"
-        )
+def recording_target(cfg: DictConfig) -> Path | None:
+    """The file play records into, or None for a spawned viewer."""
+    from tac_loco.viz.rerun_logger import viewer_unavailable
 
-
-def make_policy(name: str, env) -> Callable[[object], torch.Tensor]:
-    """The action source for ``play.policy``: a built-in name or a checkpoint file."""
-    shape = (env.num_envs, env.num_actions)
-    if name == "zero":
-        return lambda obs: torch.zeros(shape, device=env.device)
-    if name == "random":
-        return lambda obs: torch.rand(shape, device=env.device) * 2.0 - 1.0
-    from tac_loco.rl.checkpoint import load_inference_policy
-
-    return load_inference_policy(Path(name), env)
+    if cfg.play.rrd:
+        return Path(cfg.play.rrd)
+    if not cfg.play.spawn:
+        raise RunConfigError("play.spawn=false with play.rrd=null would record nothing; set play.rrd=<file>.rrd")
+    reason = viewer_unavailable()
+    if reason is None:
+        return None
+    fallback = Path(FALLBACK_RRD.format(task=cfg.task.name)).resolve()
+    print(
+        f"play: cannot spawn the rerun viewer: {reason}; recording to {fallback} instead "
+        f"(open it with `rerun {fallback}` where there is a display)",
+        file=sys.stderr,
+        flush=True,
+    )
+    return fallback
 
 
 def play(cfg: DictConfig) -> Path | None:
-    from tac_loco.viz.rerun_logger import RerunLogger, close_recording, open_recording
+    """Roll out ``play.steps`` steps into the recording; returns the .rrd file written (None for a viewer)."""
+    from tac_loco.viz.rerun_logger import RerunLogger, recording
 
-    check_policy(str(cfg.play.policy))
-    open_recording(cfg.play.rrd, spawn=bool(cfg.play.spawn))
+    check_run_cfg(cfg, "play")
+    policy_name = check_policy("play.policy", cfg.play.policy)
+    rrd = recording_target(cfg)
     device = resolve_device(cfg.sim.device)
     env = make_task_env(cfg.task.id, cfg.env.num_envs or PLAY_NUM_ENVS, device, seed=cfg.seed)
-    policy = make_policy(str(cfg.play.policy), env)
-    logger = RerunLogger(env, env_ids=list(range(min(int(cfg.play.logged_envs), env.num_envs))))
-    usd = None
-    if cfg.play.usd:
-        from tac_loco.viz.usd_writer import UsdAnimationWriter
-
-        usd = UsdAnimationWriter(env, cfg.play.usd, env_ids=logger.env_ids)
-    obs = env.get_observations()
-    dones = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
+    policy = make_policy("play.policy", policy_name, env)
     steps = int(cfg.play.steps)
-    with torch.inference_mode():
-        for step in range(steps):
-            logger.log_step(step, dones)
-            if usd is not None:
-                usd.add_frame(step)
-            obs, _, dones, _ = env.step(policy(obs))
-            if step % max(steps // 10, 1) == 0:
-                print(f"play: step {step}/{steps}", file=sys.stderr, flush=True)
-    if usd is not None:
-        usd.save()
-    close_recording()
-    print(f"play: {steps} steps of {cfg.task.name} with policy {cfg.play.policy}" +
-          (f", recording in {cfg.play.rrd}" if cfg.play.rrd else ""), flush=True)  # fmt: skip
-    return Path(cfg.play.rrd) if cfg.play.rrd else None
+    with recording(rrd) as rrd_path:
+        logger = RerunLogger(env, env_ids=list(range(min(int(cfg.play.logged_envs), env.num_envs))))
+        usd = None
+        if cfg.play.usd:
+            from tac_loco.viz.usd_writer import UsdAnimationWriter
+
+            usd = UsdAnimationWriter(env, cfg.play.usd, env_ids=logger.env_ids)
+        obs = env.get_observations()
+        dones = torch.ones(env.num_envs, dtype=torch.bool, device=env.device)
+        with torch.inference_mode():
+            for step in range(steps):
+                logger.log_step(step, dones)
+                if usd is not None:
+                    usd.add_frame(step)
+                obs, _, dones, _ = env.step(policy(obs))
+                if step % max(steps // 10, 1) == 0:
+                    print(f"play: step {step}/{steps}", file=sys.stderr, flush=True)
+        if usd is not None:
+            usd.save()
+    where = f", recording in {rrd_path}" if rrd_path is not None else ", shown in the rerun viewer"
+    print(f"play: {steps} steps of {cfg.task.name} with policy {policy_name}{where}", flush=True)
+    return rrd_path
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)

@@ -17,7 +17,7 @@ play:
   steps: 500              # control steps (50 Hz)
   policy: zero            # zero (default-pose targets), random, or a checkpoint / exported TorchScript path
   rrd: null               # write a .rrd file here instead of spawning the viewer (headless)
-  spawn: true             # spawn the rerun viewer when rrd is null
+  spawn: true             # spawn the rerun viewer when rrd is null; no display: records to <task>_play.rrd instead
   logged_envs: 1          # how many envs to draw in 3D and plot
   usd: null               # also write a USD animation of the logged envs here
 
@@ -34,9 +34,13 @@ train:
 
 eval:
   policy: zero            # zero, random, or a checkpoint / exported TorchScript path
-  episodes: 8000          # the paper's count; each env runs one episode per round
-  out: null               # also write the JSON summary here
-  plot: null              # also draw the retention curve (PNG) here
+  episodes: 8000          # the paper's count; each round resets every env, the first episode of each counts
+  out: null               # write the JSON summary here (success, retention, distributions, traces, per-episode)
+  plot: null              # draw the retention curve (PNG) here
+  plots_dir: null         # an existing folder: retention.png, tracking_errors.png, traces.png
+  traces: 2               # rollouts traced for the grasp-adaptation figure (the first envs of the first round)
+  object: null            # null: the task's 30 mm cylinder; else cylinder, or unseen: sphere, strawberry, box, capsule
+  disturbance_n: null     # extra random pushes on the object up to this many newtons (the paper's test: 5.6)
 
 hydra:
   output_subdir: null

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import os
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import TYPE_CHECKING, NamedTuple
 
 import gymnasium
 import torch
 import warp as wp
+
+if TYPE_CHECKING:
+    from tac_loco.envs import ManagerBasedRlEnvCfg
 
 
 def resolve_device(device: str) -> str:
@@ -52,11 +56,17 @@ def task_ids() -> list[str]:
     return sorted(task_id for task_id, spec in gymnasium.registry.items() if spec.entry_point is make_env)
 
 
-def make_task_env(task_id: str, num_envs: int, device: str, seed: int | None = None):
-    """Build the ``ManagerBasedRlEnv`` of a registered task id."""
+def make_task_env(
+    task_id: str,
+    num_envs: int,
+    device: str,
+    seed: int | None = None,
+    cfg_transform: Callable[[ManagerBasedRlEnvCfg], None] | None = None,
+):
+    """Build the ``ManagerBasedRlEnv`` of a registered task id; ``cfg_transform`` edits its config first."""
     known = task_ids()
     if task_id not in known:
         raise ValueError(f"task id {task_id!r} is not registered; allowed: {known}")
     if seed is not None:
         torch.manual_seed(seed)
-    return gymnasium.make(task_id, num_envs=num_envs, device=device).unwrapped
+    return gymnasium.make(task_id, num_envs=num_envs, device=device, cfg_transform=cfg_transform).unwrapped

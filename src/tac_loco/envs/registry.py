@@ -32,12 +32,17 @@ def make_env(
     num_envs: int | None = None,
     device: str | None = None,
     sim: Any = None,
+    cfg_transform: Callable[[ManagerBasedRlEnvCfg], None] | None = None,
 ) -> ManagerBasedRlEnv:
     """Build the env of a fresh config, with ``num_envs`` and ``device`` overriding the scene's.
 
     ``sim`` drives an existing simulation (tests, or several envs on one scene); its size and device then rule.
+    ``cfg_transform`` edits the fresh config in place before the env is built (evaluation scenarios: another object,
+    extra disturbances), so a variant of a task needs no registered id of its own.
     """
     cfg = env_cfg_factory()
+    if cfg_transform is not None:
+        cfg_transform(cfg)
     if sim is None:
         overrides = {key: value for key, value in (("num_envs", num_envs), ("device", device)) if value is not None}
         cfg.scene = dataclasses.replace(cfg.scene, **overrides)

@@ -14,6 +14,11 @@ Timelines: ``step`` (control steps) and ``sim_time`` (seconds).
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,6 +29,7 @@ import torch
 import newton
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
 from tac_loco.tactile import render_tactile_pair
+from tac_loco.utils.atomic import atomic_path
 from tac_loco.utils.math import frame_relative_position, quat_apply_inverse
 
 if TYPE_CHECKING:
@@ -39,34 +45,36 @@ SERIES = (
 )  # fmt: skip
 
 
-def open_recording(rrd_path: str | None, spawn: bool, application: str = "tac_loco") -> None:
-    """Start a recording that goes to ``rrd_path`` (headless) or to a spawned viewer."""
+def viewer_unavailable() -> str | None:
+    """Why a rerun viewer cannot be spawned here (no executable, or Linux without a display), or None."""
+    if shutil.which("rerun") is None:
+        return "the rerun viewer executable is not on PATH"
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return "there is no display (DISPLAY and WAYLAND_DISPLAY are unset)"
+    return None
+
+
+@contextlib.contextmanager
+def recording(rrd_path: str | os.PathLike[str] | None, application: str = "tac_loco") -> Iterator[Path | None]:
+    """A rerun recording for the ``with`` block: into ``rrd_path``, or to a spawned viewer when it is None.
+
+    A file recording goes to a temporary file beside ``rrd_path`` that replaces it only when the block completes
+    (footer written), so a run that fails, e.g. on loading its policy, leaves an existing file as it was.
+    """
     rr.init(application)
     if rrd_path is None:
-        if spawn:
-            rr.spawn()
+        rr.spawn()
+        try:
+            yield None
+        finally:
+            rr.disconnect()
         return
-    path = Path(rrd_path)
-    if not path.parent.exists() or not _writable(path.parent):
-        raise PermissionError(
-            f"play.rrd={rrd_path!r}: directory {str(path.parent)!r} does not exist or is not writable"
-        )
-    rr.save(str(path))
-
-
-def close_recording() -> None:
-    """Flush and close the recording's sinks, so a .rrd file is complete (footer written) before returning."""
-    rr.disconnect()
-
-
-def _writable(directory: Path) -> bool:
-    probe = directory / ".tac_loco_write_probe"
-    try:
-        probe.touch()
-        probe.unlink()
-    except OSError:
-        return False
-    return True
+    with atomic_path(rrd_path) as temporary:
+        rr.save(str(temporary))
+        try:
+            yield Path(rrd_path)
+        finally:
+            rr.disconnect()
 
 
 class RerunLogger:

@@ -1,0 +1,96 @@
+"""``evaluate(cfg)``: the whole evaluation behind ``evaluate.py``, from the run config to the JSON summary and PNGs.
+
+Every config value is checked before the env is built; outputs are written atomically, so a failed run leaves the
+previous files in place.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig
+
+from tac_loco.eval.metrics import headline, summarize
+from tac_loco.eval.plots import plot_retention, write_plots
+from tac_loco.eval.rollout import GraspProbe, TraceProbe, TrackingProbe, check_evaluable, run_episodes
+from tac_loco.eval.scenario import CfgTransform, Scenario, chain
+from tac_loco.launch import make_task_env, resolve_device
+from tac_loco.policies import check_policy, make_policy
+from tac_loco.run_checks import RunConfigError, check_positive_int, check_run_cfg
+from tac_loco.utils.atomic import atomic_write_text
+
+GPU_NUM_ENVS = 4096
+CPU_NUM_ENVS = 4
+"""``env.num_envs=null``: this many envs (at most ``eval.episodes``) on a GPU / on the CPU."""
+
+
+def check_output_folder(key: str, path: object) -> Path | None:
+    """An existing, writable folder (or None when unset); otherwise ``RunConfigError`` naming ``key``."""
+    if path is None or str(path) == "":
+        return None
+    folder = Path(str(path))
+    if not folder.is_dir():
+        raise RunConfigError(f"{key}={str(path)!r} is not an existing folder; create it first")
+    if not os.access(folder, os.W_OK):
+        raise RunConfigError(f"{key}={str(path)!r} is not writable")
+    return folder
+
+
+def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict[str, Any]:
+    """Run ``cfg.eval.episodes`` counted episodes of ``cfg.task`` and return the summary (also printed, and written
+    to ``eval.out`` / ``eval.plot`` / ``eval.plots_dir`` when set). ``cfg_transform`` further edits the env config
+    after the scenario's (tests use it to shorten episodes)."""
+    check_run_cfg(cfg, "evaluate")
+    policy_name = check_policy("eval.policy", cfg.eval.policy)
+    scenario = Scenario.from_eval_cfg(cfg.eval)
+    plots_dir = check_output_folder("eval.plots_dir", cfg.eval.plots_dir)
+    episodes = int(cfg.eval.episodes)
+    device = resolve_device(cfg.sim.device)
+    num_envs = cfg.env.num_envs or min(episodes, CPU_NUM_ENVS if device == "cpu" else GPU_NUM_ENVS)
+    traced = check_positive_int("eval.traces", cfg.eval.traces, allow_null=False)
+    if traced > min(num_envs, episodes):
+        raise RunConfigError(
+            f"eval.traces={traced} exceeds the envs counted in the first round ({min(num_envs, episodes)}: "
+            f"env.num_envs={num_envs}, eval.episodes={episodes})"
+        )
+
+    env = make_task_env(
+        cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=chain(scenario.transform(), cfg_transform)
+    )
+    monitor = check_evaluable(env, cfg.task.id)
+    policy = make_policy("eval.policy", policy_name, env)
+    grasp, tracking, traces = GraspProbe(env, monitor), TrackingProbe(env), TraceProbe(env, traced)
+    run_episodes(env, policy, episodes, [grasp, tracking, traces])
+
+    per_episode = grasp.collect()
+    ended_by = per_episode.pop("ended_by")
+    per_episode.update(tracking.collect())
+    header = {
+        "task": cfg.task.name,
+        "task_id": cfg.task.id,
+        "policy": policy_name,
+        "seed": cfg.seed,
+        "device": device,
+        "num_envs": env.num_envs,
+        "scenario": {"object": scenario.object, "disturbance_n": scenario.disturbance_n},
+    }
+    summary = summarize(header, per_episode, ended_by, env.termination_manager.term_names, traces.traces)
+    _write_outputs(cfg, summary, plots_dir)
+    print(json.dumps(headline(summary)), flush=True)
+    return summary
+
+
+def _write_outputs(cfg: DictConfig, summary: dict[str, Any], plots_dir: Path | None) -> None:
+    written = []
+    if cfg.eval.out:
+        written.append(atomic_write_text(cfg.eval.out, json.dumps(summary, indent=1, allow_nan=False)))
+    if cfg.eval.plot:
+        written.append(plot_retention([summary], cfg.eval.plot))
+    if plots_dir is not None:
+        written += write_plots(summary, plots_dir).values()
+    for path in written:
+        print(f"evaluate: wrote {path}", file=sys.stderr, flush=True)
