@@ -67,7 +67,8 @@ def summarize(
     """The JSON summary: ``header`` (task, policy, scenario, ...) then the headline numbers and the figures' data.
 
     ``per_episode`` maps ``success``, ``progress_at_failure`` and ``DISTRIBUTION_KEYS`` to (episodes,) tensors;
-    ``ended_by`` (episodes, terms) flags the terminations that fired on each episode's last step.
+    ``ended_by`` (episodes, terms) flags the terminations that fired on each episode's last step; ``traces`` holds
+    ``TraceProbe.traces`` (tensors become JSON lists).
     """
     success = per_episode["success"]
     distributions = {key: distribution(per_episode[key]) for key in DISTRIBUTION_KEYS}
@@ -82,7 +83,10 @@ def summarize(
         },
         "retention": retention_curve(per_episode["progress_at_failure"], success),
         "distributions": distributions,
-        "traces": traces,
+        "traces": [
+            {key: json_values(value) if isinstance(value, torch.Tensor) else value for key, value in trace.items()}
+            for trace in traces
+        ],
         "per_episode": {key: json_values(value) for key, value in per_episode.items()},
     }
 

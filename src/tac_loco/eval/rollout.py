@@ -199,6 +199,7 @@ class TraceProbe:
         self._valid: list[torch.Tensor] = []
         self._recording = False
         self.traces: list[dict[str, object]] = []
+        """Per traced env: ``env`` (its index) and (steps,) tensors ``time_s`` and one per ``keys``."""
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -235,8 +236,8 @@ class TraceProbe:
         time_s = (torch.arange(len(samples), dtype=torch.float64) + 1.0) * self._env.step_dt
         for row in range(len(self._rows)):
             steps = valid[:, row]
-            trace: dict[str, object] = {"env": row, "time_s": time_s[steps].tolist()}
-            trace.update({key: samples[steps, row, column].tolist() for column, key in enumerate(self.keys)})
+            trace: dict[str, object] = {"env": row, "time_s": time_s[steps]}
+            trace.update({key: samples[steps, row, column] for column, key in enumerate(self.keys)})
             self.traces.append(trace)
         self._samples, self._valid = [], []
 
