@@ -240,7 +240,6 @@ def test_comparison_names_a_file_that_is_not_a_summary(tmp_path):
         ("eval.plots_dir=/no/such/folder", RunConfigError, r"eval\.plots_dir=.*not an existing folder"),
         ("eval.episodes=0", RunConfigError, r"eval\.episodes=0 must be >= 1"),
         ("eval.traces=0", RunConfigError, r"eval\.traces=0 must be >= 1"),
-        ("eval.traces=9", RunConfigError, r"eval\.traces=9 exceeds"),
         ("eval.object=banana", RunConfigError, r"eval\.object='banana'.*allowed"),
         ("eval.disturbance_n=-1", RunConfigError, r"eval\.disturbance_n=-1"),
     ],
@@ -261,3 +260,21 @@ def test_evaluate_script_reports_the_policy_key():
         check=False,
     )
     assert result.returncode != 0 and "eval.policy='/no/such/model.pt'" in result.stderr
+
+
+def test_existing_outputs_survive_a_policy_that_fails_to_load(tmp_path):
+    summary = tmp_path / "summary.json"
+    summary.write_text("an earlier summary")
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(b"not a checkpoint")
+    with pytest.raises(PolicyError, match=r"eval\.policy=.*broken\.pt.*could not be loaded"):
+        evaluate(config("env.num_envs=1", "eval.episodes=1", f"eval.policy={broken}", f"eval.out={summary}"))
+    assert summary.read_text() == "an earlier summary"
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["broken.pt", "summary.json"]
+
+
+def test_a_task_without_the_grasp_monitor_is_rejected():
+    with initialize_config_dir(config_dir=str(ROOT / "tasks"), version_base=None):
+        cfg = compose(config_name="config", overrides=["task=stand", "sim.device=cpu", "env.num_envs=1"])
+    with pytest.raises(ValueError, match="task 'TacLoco-Go2-WX250s-Stand-v0' cannot be evaluated: it has no command"):
+        evaluate(cfg)

@@ -52,11 +52,15 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     device = resolve_device(cfg.sim.device)
     num_envs = cfg.env.num_envs or min(episodes, CPU_NUM_ENVS if device == "cpu" else GPU_NUM_ENVS)
     traced = check_positive_int("eval.traces", cfg.eval.traces, allow_null=False)
-    if traced > min(num_envs, episodes):
-        raise RunConfigError(
-            f"eval.traces={traced} exceeds the envs counted in the first round ({min(num_envs, episodes)}: "
-            f"env.num_envs={num_envs}, eval.episodes={episodes})"
+    first_round = min(num_envs, episodes)
+    if traced > first_round:
+        print(
+            f"evaluate: tracing {first_round} rollouts, not eval.traces={traced}: only {first_round} envs count in "
+            f"the first round (env.num_envs={num_envs}, eval.episodes={episodes})",
+            file=sys.stderr,
+            flush=True,
         )
+        traced = first_round
 
     env = make_task_env(
         cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=chain(scenario.transform(), cfg_transform)

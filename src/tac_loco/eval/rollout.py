@@ -63,14 +63,14 @@ def round_sizes(episodes: int, num_envs: int) -> list[int]:
 
 def check_evaluable(env: ManagerBasedRlEnv, task: str) -> GraspMonitor:
     """The task's ``GraspMonitor``; raises when the task lacks the terms the evaluation reads."""
-    terminations, commands = env.termination_manager.term_names, env.command_manager.term_names
-    missing = [] if GRASP_MONITOR in terminations else [f"termination '{GRASP_MONITOR}'"]
-    missing += [f"command '{name}'" for name in (VELOCITY_COMMAND, EE_COMMAND) if name not in commands]
-    monitor = env.termination_manager.get_term(GRASP_MONITOR) if not missing else None
-    if not missing and not isinstance(monitor, GraspMonitor):
-        missing.append(f"a GraspMonitor as termination '{GRASP_MONITOR}'")
+    commands = env.command_manager.term_names
+    missing = [f"command '{name}'" for name in (VELOCITY_COMMAND, EE_COMMAND) if name not in commands]
+    has_monitor = GRASP_MONITOR in env.termination_manager.term_names
+    monitor = env.termination_manager.get_term(GRASP_MONITOR) if has_monitor else None
+    if not isinstance(monitor, GraspMonitor):
+        missing.append(f"GraspMonitor termination '{GRASP_MONITOR}'")
     if missing:
-        raise ValueError(f"task {task!r} cannot be evaluated: it has no {', no '.join(missing)}")
+        raise ValueError(f"task {task!r} cannot be evaluated: it has no {' and no '.join(missing)}")
     return monitor
 
 
