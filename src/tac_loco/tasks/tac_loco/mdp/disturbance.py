@@ -51,7 +51,7 @@ def push_object(
 class ObjectDisturbance:
     """Reset event that draws each env's push schedule and adds the push to the object wrench every substep.
 
-    Exposes ``force`` (N, 3, world frame, N of the last substep) for metrics and traces.
+    Exposes ``force``, the (N, 3) push of the last substep (world frame, newtons), for metrics and traces.
     """
 
     def __init__(self, cfg: EventTermCfg, env: ManagerBasedRlEnv) -> None:
