@@ -6,12 +6,16 @@ import contextlib
 import ctypes
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import gymnasium
 import torch
 import warp as wp
+
+if TYPE_CHECKING:
+    from tac_loco.envs import ManagerBasedRlEnvCfg
 
 
 def resolve_device(device: str) -> str:
@@ -113,8 +117,15 @@ def kernel_cache_notice(device: str) -> str | None:
     )
 
 
-def make_task_env(task_id: str, num_envs: int, device: str, seed: int | None = None):
-    """Build the ``ManagerBasedRlEnv`` of a registered task id; says so first when kernels must be compiled."""
+def make_task_env(
+    task_id: str,
+    num_envs: int,
+    device: str,
+    seed: int | None = None,
+    cfg_transform: Callable[[ManagerBasedRlEnvCfg], None] | None = None,
+):
+    """Build the ``ManagerBasedRlEnv`` of a registered task id; ``cfg_transform`` edits its config first. Says so
+    first when kernels must be compiled."""
     notice = kernel_cache_notice(device)
     if notice is not None:
         print(notice, file=sys.stderr, flush=True)
@@ -123,4 +134,4 @@ def make_task_env(task_id: str, num_envs: int, device: str, seed: int | None = N
         raise ValueError(f"task id {task_id!r} is not registered; allowed: {known}")
     if seed is not None:
         torch.manual_seed(seed)
-    return gymnasium.make(task_id, num_envs=num_envs, device=device).unwrapped
+    return gymnasium.make(task_id, num_envs=num_envs, device=device, cfg_transform=cfg_transform).unwrapped
