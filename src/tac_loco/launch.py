@@ -60,9 +60,10 @@ def task_ids() -> list[str]:
     return sorted(task_id for task_id, spec in gymnasium.registry.items() if spec.entry_point is make_env)
 
 
-WARM_CACHE_MODULES = 150
-"""Compiled Warp modules for one device above which the kernel cache counts as warm: the tactile task loads about
-200 (Newton, MuJoCo Warp, ours); a cold cache means minutes of compilation before the first step."""
+WARM_CACHE_MODULES = 50
+"""Compiled Warp modules for one device above which the kernel cache counts as warm: building and stepping the
+tactile task loads 60 (Newton, MuJoCo Warp, ours; counted on the CPU); a cold cache means minutes of compilation
+before the first step."""
 
 
 def _cuda_driver_loadable() -> bool:

@@ -21,6 +21,7 @@ import warp as wp
 
 from tac_loco.managers import EventTermCfg
 from tac_loco.tasks.tac_loco.mdp.external_force import ObjectPullForce
+from tac_loco.utils.masked import assign_where
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -92,22 +93,24 @@ class ObjectDisturbance:
     def __call__(
         self,
         env: ManagerBasedRlEnv,
-        env_ids: torch.Tensor,
+        env_mask: torch.Tensor,
         max_force_n: float,
         push_duration_s: tuple[float, float],
         gap_s: tuple[float, float],
     ) -> None:
-        shape = (len(env_ids), self.max_pushes)
+        """Draw a new push schedule for the envs of ``env_mask`` (N,) bool; draws are made for all envs and kept
+        where the mask is set, so the reset reads nothing back to the host."""
+        shape = (env.num_envs, self.max_pushes)
         durations = torch.empty(shape, device=env.device).uniform_(*push_duration_s)
         gaps = torch.empty(shape, device=env.device).uniform_(*gap_s)
         starts = torch.cumsum(gaps, dim=1) + torch.cumsum(durations, dim=1) - durations
         directions = torch.nn.functional.normalize(torch.randn(*shape, 3, device=env.device), dim=-1)
         magnitudes = torch.empty(*shape, 1, device=env.device).uniform_(0.0, max_force_n)
-        self.push_start[env_ids] = starts
-        self.push_end[env_ids] = starts + durations
-        self.push_force[env_ids] = directions * magnitudes
-        self.elapsed.index_fill_(0, env_ids, 0.0)
-        self.force.index_fill_(0, env_ids, 0.0)
+        assign_where(self.push_start, env_mask, starts)
+        assign_where(self.push_end, env_mask, starts + durations)
+        assign_where(self.push_force, env_mask, directions * magnitudes)
+        self.elapsed.masked_fill_(env_mask, 0.0)
+        self.force.masked_fill_(env_mask[:, None], 0.0)
 
 
 def _check_range(name: str, value_range: tuple[float, float]) -> None:
