@@ -1,5 +1,6 @@
 """The tactile arrays inside the simulated grasp: both pads see the object, symmetrically, more when squeezed."""
 
+import numpy as np
 import pytest
 import torch
 
@@ -38,9 +39,10 @@ def test_tactile_reset_and_randomisation_reach_the_pad_contacts():
     assert sim.tactile.sensor.forces[1].abs().sum() == 0.0
     sim.tactile.sensor.cfg.stiffness_range = (5.0, 5.0)
     sim.randomize_tactile(torch.tensor([0]))
-    timeconst = sim.model.mujoco.solref.numpy()[sim.tactile._pad_shapes.numpy()][..., 0]
-    assert timeconst[0] == pytest.approx([0.02 * (52.5 / 5.0) ** 0.5] * 2, rel=1e-4)
-    assert timeconst[1] == pytest.approx([0.02, 0.02])
+    solref = sim.model.mujoco.solref.numpy()[sim.tactile._pad_shapes.numpy()]
+    assert solref[0, :, 0] == pytest.approx([-3000.0 * 5.0 / 52.5] * 2, rel=1e-4)  # direct form: stiffness scaled
+    assert solref[1, :, 0] == pytest.approx([-3000.0, -3000.0])  # the MJCF's nominal, at stiffness 52.5
+    assert solref[..., 1] == pytest.approx(np.full((2, 2), -150.0))  # the damping is never randomised
 
 
 def test_update_period_must_divide_the_control_step():

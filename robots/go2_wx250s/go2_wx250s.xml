@@ -39,10 +39,14 @@
         <geom type="capsule" contype="2" conaffinity="1"/>
       </default>
       <default class="pad">
-        <!-- Compliant TPU fin pad: soft contact (solref time constant 0.02 s), priority over the object so the pad's
-             friction, solref and solimp govern pad-object contacts. -->
-        <geom type="box" size="0.033 0.003 0.0125" contype="4" conaffinity="8" priority="2" condim="4"
-          friction="0.8 0.005 0.0001" solref="0.02 1" solimp="0.9 0.97 0.004 0.5 2"/>
+        <!-- Compliant TPU fin pad, priority over the object so the pad's friction, solref and solimp govern
+             pad-object contacts. solref in MuJoCo's direct form (-stiffness 3000 1/s^2, -damping 150 1/s): the
+             randomised pad stiffness scales the first (tactile_bridge.pad_solref_stiffness), the damping stays,
+             so a soft pad is not also a slow one. solimp hardens the contact from impedance 0.9 to 0.999 over
+             7.5 mm: the fin yields, then bottoms out, so no stiffness lets the object sink more than ~7 mm into
+             the 10 mm fin (docs/physics.md, "Gripper"). -->
+        <geom type="box" size="0.033 0.005 0.0125" contype="4" conaffinity="8" priority="2" condim="4"
+          friction="0.8 0.005 0.0001" solref="-3000 -150" solimp="0.9 0.999 0.0075 0.5 2"/>
       </default>
     </default>
   </default>
@@ -173,15 +177,15 @@
                       <body name="left_finger_link">
                         <inertial pos="-0.012 0.008 0" mass="0.026246" diaginertia="5.5e-06 2.5e-06 4.5e-06"/>
                         <joint name="left_finger" type="slide" axis="0 1 0" range="0.004 0.026" damping="0.5"
-                          armature="0.005"/>
-                        <geom name="left_pad" class="pad" pos="0 0.003 0"/>
+                          armature="0.1"/>
+                        <geom name="left_pad" class="pad" pos="0 0.005 0"/>
                         <site name="left_tactile" quat="0.70710678 0.70710678 0 0" size="0.002"/>
                       </body>
                       <body name="right_finger_link">
                         <inertial pos="-0.012 -0.008 0" mass="0.026246" diaginertia="5.5e-06 2.5e-06 4.5e-06"/>
                         <joint name="right_finger" type="slide" axis="0 1 0" range="-0.026 -0.004" damping="0.5"
-                          armature="0.005"/>
-                        <geom name="right_pad" class="pad" pos="0 -0.003 0"/>
+                          armature="0.1"/>
+                        <geom name="right_pad" class="pad" pos="0 -0.005 0"/>
                         <site name="right_tactile" quat="0.70710678 -0.70710678 0 0" size="0.002"/>
                       </body>
                     </body>
@@ -196,7 +200,8 @@
   </worldbody>
 
   <equality>
-    <!-- One servo drives both fingers through a linkage: the right finger mirrors the left. -->
+    <!-- The fingers move as mirror images, as through the real gripper's linkage; both are driven (each with the
+         gripper's PD, src/tac_loco/sim/scene.py), so the equality carries no pad load, only asymmetry. -->
     <joint name="finger_mimic" joint1="right_finger" joint2="left_finger" polycoef="0 -1 0 0 0"
       solref="0.005 1"/>
   </equality>

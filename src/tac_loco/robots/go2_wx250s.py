@@ -22,7 +22,8 @@ ARM_JOINTS: tuple[str, ...] = ("waist", "shoulder", "elbow", "forearm_roll", "wr
 GRIPPER_JOINT = "left_finger"
 """The one gripper command: the left finger's inner-face distance from the gripper centreline (m)."""
 MIMIC_JOINT = "right_finger"
-"""Coupled to ``GRIPPER_JOINT`` by an MJCF joint equality (q_right = -q_left); not actuated."""
+"""Mirrors ``GRIPPER_JOINT`` (q_right = -q_left, an MJCF joint equality). It has its own drive with the gripper's
+gains and the mirrored target, so each pad gets the full effort limit; it is not one of the 19 policy joints."""
 
 ACTUATED_JOINTS: tuple[str, ...] = LEG_JOINTS + ARM_JOINTS + (GRIPPER_JOINT,)
 """The 19 actuated joints in the order used by every action, observation and export."""
@@ -41,7 +42,8 @@ finger (the 32-taxel axis), +y = z x x (the 12-taxel axis)."""
 
 PAD_FACE_SIZE = (0.066, 0.025)
 """Tactile face extent along the finger (x) and across it (y) in the sensor frame (m)."""
-PAD_THICKNESS = 0.006
+PAD_THICKNESS = 0.010
+"""Depth of the compliant fin behind the tactile face (m): the MJCF pad box, deeper than any penetration."""
 TAXEL_GRID = (12, 32)
 """(rows, cols): rows run along the sensor's y axis, columns along its x axis; row-major flattening."""
 TAXEL_PITCH = 0.002
@@ -94,12 +96,15 @@ class RobotCfg:
         armature=(0.02, 0.04, 0.03, 0.005, 0.005, 0.002),
     )
     gripper: JointGroupCfg = JointGroupCfg(
-        stiffness=(4000.0,),
-        damping=(40.0,),
+        stiffness=(16000.0,),
+        damping=(400.0,),
         effort_limit=(40.0,),
         velocity_limit=(1.0,),
-        armature=(0.02,),
+        armature=(0.1,),
     )
+    """Per finger (both are driven): 40 N per pad at full close, at every randomised pad stiffness; the damping
+    caps the closing speed near 0.1 m/s (40 N / 400 N s/m); armature 0.1 kg stands for the servo's reflected
+    inertia and keeps the stiff drive stable at 5 ms (docs/physics.md, "Gripper")."""
 
     def per_joint(self, attribute: str) -> list[float]:
         """One value per actuated joint, in ``ACTUATED_JOINTS`` order."""

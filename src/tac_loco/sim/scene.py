@@ -56,8 +56,10 @@ class SceneCfg:
     tactile: TactileSensorCfg | None = field(default_factory=TactileSensorCfg)
     """The two taxel arrays, updated inside the captured step; None leaves them out (faster, proprio-only)."""
     mjcf_path: Path = go2_wx250s.MJCF_PATH
-    initial_gripper_squeeze: float = 0.003
-    """How far the gripper target closes past the object's surface at reset (m): the initial grip."""
+    initial_gripper_squeeze: float = 0.004
+    """How far the gripper target closes past the object's surface at reset (m): the initial grip, and the target
+    of gripper action 0. On the 30 mm cylinder: ~13 N per pad and a 23.5 mm pad gap at the mean pad stiffness,
+    ~2 N at the softest, enough to hold it at the lowest randomised friction (docs/physics.md, "Gripper")."""
     initial_pad_penetration: float = 0.001
     """How far the pads start inside the object's surface (m), near the squeeze's equilibrium, so the grip holds
     from the first substep instead of the object dropping while the contact builds up."""
@@ -107,7 +109,12 @@ def build_robot_builder(cfg: SceneCfg) -> newton.ModelBuilder:
     builder.joint_target_q[builder.joint_q_start[gripper]] = gripper_target(cfg)
     builder.joint_q[builder.joint_q_start[mimic]] = -half_width
     builder.joint_target_q[builder.joint_q_start[mimic]] = -gripper_target(cfg)
-    builder.joint_target_mode[builder.joint_qd_start[mimic]] = int(newton.JointTargetMode.NONE)
+    # Each finger has its own drive with the gripper's gains, so each pad gets the full effort limit; the joint
+    # equality only keeps the two symmetric (a linkage), it no longer carries the right pad's load.
+    gripper_dof, mimic_dof = builder.joint_qd_start[gripper], builder.joint_qd_start[mimic]
+    builder.joint_target_mode[mimic_dof] = int(newton.JointTargetMode.POSITION)
+    for array in ("joint_target_ke", "joint_target_kd", "joint_effort_limit", "joint_velocity_limit", "joint_armature"):
+        getattr(builder, array)[mimic_dof] = getattr(builder, array)[gripper_dof]
 
     ee_pose = _ee_pose(builder)
     add_object(builder, cfg.object, ee_pose)

@@ -206,7 +206,7 @@ class Simulation:
         self.data = SimData(
             joint_pos=joint_q[:, first:last],
             joint_vel=joint_qd[:, first_dof:last_dof],
-            joint_torque=actuator_force,
+            joint_torque=actuator_force[:, : go2_wx250s.NUM_ACTUATED],  # the mimic finger's drive comes last
             joint_target=target_q[:, first:last],
             root_pose=body_q[:, self.trunk_body],
             root_vel=body_qd[:, self.trunk_body],

@@ -52,10 +52,13 @@ def gather_tactile_inputs(
         )
 
 
-def pad_solref_timeconst(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal: float, physics_dt: float):
-    """MuJoCo contact time constant for a pad stiffness: stiffness scales as 1 / timeconst^2 around the nominal
-    pair (``cfg.reference_stiffness``, ``nominal``), floored at 2 dt where MuJoCo's soft contacts stay stable."""
-    return (nominal * torch.sqrt(cfg.reference_stiffness / stiffness)).clamp_min(2.0 * physics_dt)
+def pad_solref_stiffness(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal: float) -> torch.Tensor:
+    """MuJoCo direct-form contact stiffness (``solref[0]``, negative, 1/s^2) for a pad stiffness: proportional to
+    it around the nominal pair (``cfg.reference_stiffness``, the MJCF's ``nominal``). The damping ``solref[1]``
+    stays the MJCF's, so a soft pad is not also a slow one (a time constant would grow as 1 / sqrt(stiffness))."""
+    if nominal >= 0.0:
+        raise ValueError(f"the pad's MJCF solref[0]={nominal} must be a direct-form stiffness (negative)")
+    return nominal * stiffness / cfg.reference_stiffness
 
 
 class TactileBridge:
@@ -85,7 +88,7 @@ class TactileBridge:
         self.shape_params = torch.tensor([_sdf_params(object_cfg)], device=device).repeat(n, 1)
         self.mesh_ids = torch.zeros(n, dtype=torch.int32, device=device) if meshes else None
         self._pad_shapes = sim.env_shapes(go2_wx250s.PAD_GEOMS, torch.arange(n, device=device))  # (N, 2)
-        self._nominal_timeconst = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
+        self._nominal_solref = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
 
     def update(self, sim) -> None:
         """Gather the inputs from ``sim.state`` and recompute the raw maps (Warp launches only)."""
@@ -115,12 +118,11 @@ class TactileBridge:
         )  # fmt: skip
 
     def apply_pad_stiffness(self, sim, env_ids: torch.Tensor) -> None:
-        """Write the sensor's per-env pad stiffness into the pads' MuJoCo contact time constant."""
+        """Write the sensor's per-env pad stiffness into the pads' MuJoCo contact stiffness."""
         solref = wp.to_torch(sim.model.mujoco.solref)
-        timeconst = pad_solref_timeconst(self.sensor.stiffness[env_ids], self.sensor.cfg, self._nominal_timeconst,
-                                         sim.physics_dt)  # fmt: skip
+        stiffness = pad_solref_stiffness(self.sensor.stiffness[env_ids], self.sensor.cfg, self._nominal_solref)
         shapes = self._pad_shapes[env_ids]
-        solref[shapes.flatten(), 0] = timeconst.repeat_interleave(NUM_FINGERS)
+        solref[shapes.flatten(), 0] = stiffness.repeat_interleave(NUM_FINGERS)
         sim.mark_model_changed(newton.ModelFlags.SHAPE_PROPERTIES)
 
 

@@ -3,11 +3,15 @@
 Variants (gymnasium ids in ``TASK_IDS``; Hydra names in ``tasks/task/*.yaml``):
 
 * ``tactile``: the full method.
-* ``proprio``: no tactile observation (and no sensor in the scene); the gripper width stays observable.
+* ``proprio``: no tactile observation; the gripper width stays observable.
 * ``no_force_reward``: without the force-moderation term.
 * ``no_slip_retention``: without the slip and retention terms.
 * ``fixed_gripper``: Deep Whole-Body Control's setting: the gripper holds its initial target, no gripper action, no
   tactile input.
+
+The variants differ only there: every variant simulates the same scene (the tactile sensor and its pad-stiffness
+randomisation included, whether or not the policy observes the maps) with the same events
+(``tests/test_variants.py``).
 """
 
 from __future__ import annotations
@@ -30,6 +34,11 @@ TASK_IDS = {
     "no_slip_retention": "TacLoco-Go2-WX250s-NoSlipRetention-v0",
     "fixed_gripper": "TacLoco-Go2-WX250s-FixedGripper-v0",
 }
+GRIPPER_ACTION_SCALE = 0.006
+"""Gripper target per unit action (m of the left finger's half gap), actions clipped to [-1, 1]. The default target
+squeezes 4 mm past the object's surface (``SceneCfg.initial_gripper_squeeze``), so the targets span 10 mm of squeeze
+(a = -1: 40 N per pad at every pad stiffness) to 2 mm open (a = +1: the object is let go); on the 30 mm cylinder the
+pad gap spans 20.9-28 mm at the mean pad stiffness (docs/physics.md, "Gripper")."""
 NO_RESAMPLE = (1.0e6, 1.0e6)
 """Commands are drawn once per episode, at reset."""
 
@@ -86,14 +95,12 @@ def tac_loco_env_cfg(task: TacLocoTaskCfg | None = None) -> ManagerBasedRlEnvCfg
 
     task = task or TacLocoTaskCfg()
     scene = SceneCfg(num_envs=task.num_envs)
-    if not task.tactile:
-        scene.tactile = None
     actions = {
         "legs": ActionTermCfg(joint_names=LEG_JOINTS, scale=0.25),
         "arm": ActionTermCfg(joint_names=ARM_JOINTS, scale=0.25),
     }
     if task.gripper_action:
-        actions["gripper"] = ActionTermCfg(joint_names=(GRIPPER_JOINT,), scale=0.005, clip=(-1.0, 1.0))
+        actions["gripper"] = ActionTermCfg(joint_names=(GRIPPER_JOINT,), scale=GRIPPER_ACTION_SCALE, clip=(-1.0, 1.0))
     return ManagerBasedRlEnvCfg(
         scene=scene,
         episode_length_s=task.episode_length_s,
@@ -177,9 +184,8 @@ def _events(task: TacLocoTaskCfg) -> dict[str, EventTermCfg]:
             params={"stiffness_range": task.pull_stiffness, "damping_range": task.pull_damping,
                     "threshold_range": task.pull_threshold},
         ),  # fmt: skip
+        "tactile": EventTermCfg(func=events.randomize_tactile, mode="reset"),
     }
-    if task.tactile:
-        reset["tactile"] = EventTermCfg(func=events.randomize_tactile, mode="reset")
     return reset
 
 
