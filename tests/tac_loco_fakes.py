@@ -26,7 +26,10 @@ class FakeTacLocoSimulation(FakeSimulation):
         super().__init__(num_envs)
         self.trunk_body = BODY_NAMES.index("base")
         self.ee_body = BODY_NAMES.index("fingers_link")
-        self.model = SimpleNamespace(body_mass=wp.array(BODY_MASS * num_envs, dtype=float, device="cpu"))
+        self.model = SimpleNamespace(
+            body_mass=wp.array(BODY_MASS * num_envs, dtype=float, device="cpu"),
+            body_com=wp.zeros(num_envs * len(BODY_MASS), dtype=wp.vec3, device="cpu"),
+        )
         self.site_pose = torch.zeros(num_envs, 2, 7)
         self.site_pose[..., 6] = 1.0
         self.tactile_forces = torch.rand(num_envs, 768)

@@ -24,8 +24,9 @@ class TacLocoRewardCfg:
     """alpha (1/m): the tanh goes from 12 % to 88 % of the penalty over d_c +- 10 mm, so it acts as a smooth step
     that still has a gradient a centimetre before the object slips out."""
     slip_velocity: float = 0.05
-    """v_c (m/s): object-EE speed counted as slip. A rigidly held object still shows a few cm/s of relative velocity
-    (its COM is a few mm off the EE frame and the EE turns at up to a few rad/s); sliding out of a grasp is faster."""
+    """v_c (m/s): object speed relative to the gripper (at the object, ``grasp_relative_velocity``) counted as slip:
+    1 mm per 20 ms step. A rigid hold reads zero whatever the wrist does; the compliant grasp under a wrist swinging
+    at ~3 rad/s peaked at 0.04 m/s on the CPU sim (``tests/test_slip.py``); sliding out of a grasp is faster."""
     ee_position_sigma: float = 0.3
     """sigma of exp(-2 ||e||_1 / sigma^2): 0.80 at 1 cm L1 error, 0.33 at 5 cm, 0.11 at 10 cm, so the term keeps a
     gradient over the whole EE workspace (targets up to ~0.4 m from the start) and peaks sharply at the reference."""

@@ -2,6 +2,10 @@
 
 Frames: "body frame" is the trunk frame; EE-relative object quantities are in the EE frame (``fingers_link``, the
 frame midway between the pad faces); grasp forces are in each pad's tactile frame (+z toward the object).
+
+Velocities: the simulation gives each body's centre-of-mass velocity, and the EE body's COM sits 86 mm behind the
+EE frame (the finger bracket). Linear velocities of the EE are therefore taken at the points that matter: the EE
+frame's origin, and for the object the gripper-fixed point where the object is (``grasp_relative_velocity``).
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ import torch
 import warp as wp
 
 from tac_loco.managers import ObservationTermCfg
-from tac_loco.utils.math import frame_relative_position, quat_apply_inverse, quat_mul
+from tac_loco.utils.math import frame_relative_position, quat_apply, quat_apply_inverse, quat_mul
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -33,10 +37,34 @@ def ee_orientation_b(env: ManagerBasedRlEnv) -> torch.Tensor:
     return torch.where(quat[:, 3:4] < 0.0, -quat, quat)
 
 
-def ee_lin_vel_b(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """(N, 3) EE world linear velocity expressed in the body frame (as ``base_lin_vel`` is for the trunk)."""
+def ee_com_position(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """(N, 3) world position of the EE body's centre of mass, the point ``body_vel`` gives the velocity of."""
+    sim = env.sim
+    com_local = wp.to_torch(sim.model.body_com).view(sim.num_envs, -1, 3)[:, sim.ee_body]
+    pose = sim.data.body_pose[:, sim.ee_body]
+    return pose[:, :3] + quat_apply(pose[:, 3:7], com_local)
+
+
+def gripper_point_velocity(env: ManagerBasedRlEnv, point: torch.Tensor) -> torch.Tensor:
+    """(N, 3) world velocity of the gripper-fixed point at world position ``point`` (N, 3): v_com + w x (p - p_com)."""
+    ee_vel = env.sim.data.body_vel[:, env.sim.ee_body]
+    return ee_vel[:, :3] + torch.linalg.cross(ee_vel[:, 3:6], point - ee_com_position(env), dim=-1)
+
+
+def grasp_relative_velocity(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """(N, 3) world velocity of the object relative to the gripper at the object: v_obj - (v_ee_com + w_ee x (p_obj -
+    p_ee_com)). Zero while the object moves rigidly with the gripper, however fast the wrist turns; the speed at which
+    it slides along or out of the pads otherwise. The object's frame is its COM (``sim.objects.add_object``)."""
     data = env.sim.data
-    return quat_apply_inverse(data.root_pose[:, 3:7], data.body_vel[:, env.sim.ee_body, :3])
+    return data.object_vel[:, :3] - gripper_point_velocity(env, data.object_pose[:, :3])
+
+
+def ee_lin_vel_b(env: ManagerBasedRlEnv) -> torch.Tensor:
+    """(N, 3) world linear velocity of the EE frame's origin expressed in the body frame (as ``base_lin_vel`` is for
+    the trunk)."""
+    data = env.sim.data
+    ee_velocity = gripper_point_velocity(env, data.body_pose[:, env.sim.ee_body, :3])
+    return quat_apply_inverse(data.root_pose[:, 3:7], ee_velocity)
 
 
 def ee_ang_vel_b(env: ManagerBasedRlEnv) -> torch.Tensor:
@@ -52,10 +80,10 @@ def object_position_ee(env: ManagerBasedRlEnv) -> torch.Tensor:
 
 
 def object_velocity_ee(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """(N, 3) object minus EE world linear velocity, in the EE frame: the slip velocity the slip reward reads."""
-    data = env.sim.data
-    ee_quat = data.body_pose[:, env.sim.ee_body, 3:7]
-    return quat_apply_inverse(ee_quat, data.object_vel[:, :3] - data.body_vel[:, env.sim.ee_body, :3])
+    """(N, 3) the object's velocity relative to the gripper (``grasp_relative_velocity``) in the EE frame: the time
+    derivative of ``object_position_ee``, and the slip velocity the slip reward reads."""
+    ee_quat = env.sim.data.body_pose[:, env.sim.ee_body, 3:7]
+    return quat_apply_inverse(ee_quat, grasp_relative_velocity(env))
 
 
 def grasp_forces(env: ManagerBasedRlEnv) -> torch.Tensor:

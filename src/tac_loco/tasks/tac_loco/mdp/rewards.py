@@ -14,7 +14,7 @@ from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
 from tac_loco.managers import RewardTermCfg, joint_index
 from tac_loco.robots.go2_wx250s import LEG_JOINTS
 from tac_loco.tasks.tac_loco.mdp.foot_timers import FootTimers
-from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, grasp_relative_velocity
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -35,10 +35,9 @@ def object_retention(env: ManagerBasedRlEnv, distance: float, sharpness: float) 
 
 
 def object_slip(env: ManagerBasedRlEnv, velocity: float) -> torch.Tensor:
-    """1[||v_obj - v_ee|| > v_c]."""
-    data = env.sim.data
-    relative = data.object_vel[:, :3] - data.body_vel[:, env.sim.ee_body, :3]
-    return (relative.norm(dim=1) > velocity).float()
+    """1[||v_obj - v_ee|| > v_c], v_ee the velocity of the gripper-fixed point where the object is
+    (``grasp_relative_velocity``): a rigid hold reads no slip however fast the wrist turns."""
+    return (grasp_relative_velocity(env).norm(dim=1) > velocity).float()
 
 
 def grasp_force_norm(env: ManagerBasedRlEnv) -> torch.Tensor:
