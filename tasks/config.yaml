@@ -22,7 +22,7 @@ play:
   usd: null               # also write a USD animation of the logged envs here
 
 train:
-  max_iterations: null    # null: 10000 on a GPU (the paper's schedule), 10 on a CPU
+  max_iterations: null    # null: 10000 on a GPU (ours: the paper gives no count), 10 on a CPU
   resume: null            # a checkpoint (model_<it>.pt) of the same config to continue bit for bit
   fresh_envs: false       # resume from a checkpoint without env state (an interval one): envs start new episodes
   max_minutes: null       # wall-clock budget: stop after the iteration that passes it, writing the last checkpoint
