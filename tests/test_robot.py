@@ -31,10 +31,14 @@ def test_mjcf_loads_in_plain_mujoco_with_mimic_finger():
         assert data.site(site).xpos is not None
 
 
-def test_mjcf_loads_in_newton_with_19_position_actuated_dofs():
+def test_mjcf_loads_in_newton_with_19_policy_joints_and_a_driven_mimic_finger():
     builder = build_robot_builder(SceneCfg())
     actuated = [m for m in builder.joint_target_mode if m == 1]
-    assert len(actuated) == 19
+    assert len(actuated) == 20  # the 19 policy joints and the mirrored right finger, driven with the gripper's gains
+    joint = {label.rsplit("/", 1)[-1]: j for j, label in enumerate(builder.joint_label)}
+    left, right = (builder.joint_qd_start[joint[name]] for name in (go2_wx250s.GRIPPER_JOINT, go2_wx250s.MIMIC_JOINT))
+    for gains in (builder.joint_target_ke, builder.joint_target_kd, builder.joint_effort_limit):
+        assert gains[right] == gains[left]
     assert builder.body_count == 24  # 23 robot bodies + the object
 
 

@@ -50,10 +50,11 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
     for _ in range(25):  # let the robot settle on its legs with no pull
         env.step(torch.zeros(4, env.num_actions))
     force.stiffness[:] = torch.tensor([0.0, 18.0, 18.0, 18.0])
-    # Move the anchors out of the gripper's opening: 5 cm (0.9 N, held) or 0.5 m (9 N, beyond ~4 N of friction).
+    # Move the anchors out of the gripper's opening: 5 cm (0.9 N, held) or 2 m (36 N, beyond the friction of the
+    # reset grasp, 2 x 0.8 x at most 17 N per pad at the stiffest randomised pad; docs/physics.md, "Gripper").
     ee_quat = env.sim.data.body_pose[:, env.sim.ee_body, 3:7]
     out_of_gripper = quat_apply(ee_quat, torch.tensor([1.0, 0.0, 0.0]).expand(4, 3))
-    force.anchor[:] = env.sim.data.object_pose[:, :3] + out_of_gripper * torch.tensor([0.0, 0.05, 0.5, 0.5])[:, None]
+    force.anchor[:] = env.sim.data.object_pose[:, :3] + out_of_gripper * torch.tensor([0.0, 0.05, 2.0, 2.0])[:, None]
     ended = {}
     for _ in range(130):
         _, _, dones, extras = env.step(torch.zeros(4, env.num_actions))

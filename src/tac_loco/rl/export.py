@@ -202,9 +202,9 @@ def export_policy(
 
 
 def tactile_spec(env) -> dict[str, Any] | None:
-    """How the robot's two taxel arrays become the tactile input (None without a sensor); docs/tactile.md has the
-    axes of each pad."""
-    if env.sim.tactile is None:
+    """How the robot's two taxel arrays become the tactile input (None when the policy observes no tactile group,
+    e.g. the proprio variants, whose scene still simulates the sensor); docs/tactile.md has the axes of each pad."""
+    if env.sim.tactile is None or "tactile" not in env.cfg.observations:
         return None
     cfg = env.sim.tactile.sensor.cfg
     return {
