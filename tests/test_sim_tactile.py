@@ -43,6 +43,11 @@ def test_tactile_reset_and_randomisation_reach_the_pad_contacts():
     assert solref[0, :, 0] == pytest.approx([-3000.0 * 5.0 / 52.5] * 2, rel=1e-4)  # direct form: stiffness scaled
     assert solref[1, :, 0] == pytest.approx([-3000.0, -3000.0])  # the MJCF's nominal, at stiffness 52.5
     assert solref[..., 1] == pytest.approx(np.full((2, 2), -150.0))  # the damping is never randomised
+    sim.apply_model_changes()
+    slots = sim._slot_of_geom.numpy().tolist()
+    pad_geoms = [slots.index(0), slots.index(1)]
+    stepped = sim.solver.mjw_model.geom_solref.numpy()[:, pad_geoms]  # what MuJoCo steps with, per world
+    assert stepped == pytest.approx(solref, rel=1e-5)
 
 
 def test_update_period_must_divide_the_control_step():
