@@ -39,7 +39,9 @@ def rigid_grasp(env, omega: list[float], drag: list[float]) -> None:
     data.body_vel[:, ee, 3:6] = w
     offset = quat_apply(quat, torch.tensor([0.01, 0.0, 0.0]).expand(env.num_envs, 3))
     data.object_pose[:, :3] = data.body_pose[:, ee, :3] + offset
-    data.object_vel[:, :3] = origin + torch.linalg.cross(w, offset, dim=-1) + quat_apply(quat, torch.tensor(drag).expand(env.num_envs, 3))
+    data.object_vel[:, :3] = (
+        origin + torch.linalg.cross(w, offset, dim=-1) + quat_apply(quat, torch.tensor(drag).expand(env.num_envs, 3))
+    )
 
 
 def test_rigid_grasp_reads_no_slip_however_fast_the_wrist_turns():
