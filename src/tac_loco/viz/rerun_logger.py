@@ -24,6 +24,7 @@ import torch
 import newton
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
 from tac_loco.tactile import render_tactile_pair
+from tac_loco.tasks.tac_loco.mdp.observations import grasp_relative_velocity
 from tac_loco.utils.math import frame_relative_position, quat_apply_inverse
 
 if TYPE_CHECKING:
@@ -130,7 +131,7 @@ class RerunLogger:
         env, data, sim = self.env, self.sim.data, self.sim
         ee_pose = data.body_pose[:, sim.ee_body]
         pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), data.pad_contact_force)
-        relative_velocity = data.object_vel[:, :3] - data.body_vel[:, sim.ee_body, :3]
+        relative_velocity = grasp_relative_velocity(env)  # at the object, as the slip reward reads it
         velocity_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
         angular_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
         ee_body = frame_relative_position(data.root_pose, ee_pose[:, :3])
