@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # GPU benchmark suite, run on the device machine from the repository root: bash benchmarks/gpu_suite.sh PART
 # Each benchmark's JSON line goes to $OUT/results.jsonl (tagged with the suite step), stderr to $OUT/log.txt.
-# Parts: before (physics, its profile, env and train at 4096, solver-option sweep), after (env and train at 4096,
-# 8192, 16384; env.py also reports sim.step() alone and the host syncs).
+# Part bench: env and train at 4096 envs (and the same for the code in .before/, an older commit's src and
+# benchmarks, when present), the physics kernel profile, 8192 and 16384 envs, then solver-option sweeps.
+# env.py also reports sim.step() alone and the host syncs of one env step.
 set -uo pipefail
 OUT=${OUT:-/tmp/out}
 mkdir -p "$OUT"
@@ -27,31 +28,30 @@ physics_sweep() {  # physics_sweep NAME ARGS...
   step "sweep_$name" 150 python benchmarks/physics.py --num-envs 4096 --steps 200 --device cuda:0 --tactile "$@"
 }
 
+before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .before/ (an older commit's src)
+  local name=$1 limit=$2; shift 2
+  step "$name" "$limit" env PYTHONPATH="${SITE:-/tmp/site}:$PWD/.before/src" python ".before/$@"
+}
+
 case "${1:-}" in
-  before)  # the code as it is: physics, its kernel profile, env and training at 4096 envs, then option sweeps
+  bench)  # before/after at 4096 envs in one process each, the physics profile, 8192/16384, then option sweeps
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$OUT/log.txt"
-    step physics_4096 360 python benchmarks/physics.py --num-envs 4096 --steps 300 --device cuda:0 --tactile
-    step profile_4096 120 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
-    step env_4096 150 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
-    step train_4096 180 python benchmarks/train.py --num-envs 4096 --iterations 4 --warmup 1 --device cuda:0
+    [ -d .before/src ] && before before_env_4096 420 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
+    step env_4096 150 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
+    step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
+    [ -d .before/src ] && before before_train_4096 150 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
+    step profile_4096 100 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
+    for n in 16384 8192; do
+      step "env_$n" 120 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
+      step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
+    done
+    physics_sweep baseline
     physics_sweep broadphase_sap_tile --mjw-option broadphase=1
     physics_sweep tolerance_1e-4 --solver-option tolerance=1e-4
     physics_sweep ls_tolerance_0.1 --solver-option ls_tolerance=0.1
     physics_sweep ccd_iterations_10 --solver-option ccd_iterations=10
     physics_sweep contact_gap_0.002 --physics contact_gap=0.002
-    physics_sweep solver_cg --solver-option solver='"cg"'
-    physics_sweep broadphase_sap_segmented --mjw-option broadphase=2
-    physics_sweep integrator_euler --solver-option integrator='"euler"'
-    ;;
-  after)  # env and training at 4096, then the 8192 and 16384 rows
-    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$OUT/log.txt"
-    step env_4096 360 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
-    step train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
-    for n in 8192 16384; do
-      step "env_$n" 150 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 200
-      step "train_$n" 200 python benchmarks/train.py --num-envs $n --iterations 4 --warmup 1 --device cuda:0
-    done
     ;;
   *)
-    echo "usage: bash benchmarks/gpu_suite.sh before|after" >&2; exit 2 ;;
+    echo "usage: bash benchmarks/gpu_suite.sh bench" >&2; exit 2 ;;
 esac
