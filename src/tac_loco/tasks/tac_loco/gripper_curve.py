@@ -42,7 +42,7 @@ def measure_gripper_curve(
         raise ValueError(f"stiffness has shape {tuple(stiffness.shape)}; expected ({sim.num_envs},), one per env")
     env_ids = torch.arange(sim.num_envs, device=sim.device)
     sim.tactile.sensor.stiffness[:] = stiffness.to(sim.device)
-    sim.tactile.apply_pad_stiffness(sim, env_ids)
+    sim.tactile.apply_pad_stiffness(sim, torch.ones(sim.num_envs, dtype=torch.bool, device=sim.device))
     steps = round(seconds / sim.control_dt)
     force, gap, drift = [], [], []
     for action in actions.tolist():
