@@ -1,16 +1,63 @@
 """Policies from files, for play.py and evaluation: a training checkpoint (``model_<it>.pt``) or an exported
-TorchScript policy (``policy.pt`` with its ``policy.json`` beside it)."""
+TorchScript policy (``policy.pt`` with its ``policy.json`` beside it); and the one safe loader of checkpoints.
+
+Checkpoints are read with ``torch.load(weights_only=True)``: unpickling runs no code, only tensors, containers,
+numbers, strings and the allow-listed types below can be built. Those are what a tac-loco checkpoint holds besides
+tensors: the numpy arrays of the env state's Warp arrays (``tac_loco.envs.snapshot.capture``) and their dtypes.
+"""
 
 from __future__ import annotations
 
 import json
+import os
+import pickle
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import torch
 from tensordict import TensorDict
 
 Policy = Callable[[TensorDict], torch.Tensor]
+
+WARP_ARRAY_DTYPES = "bool int8 int16 int32 int64 uint8 uint16 uint32 uint64 float16 float32 float64".split()
+CHECKPOINT_SAFE_GLOBALS: list[Any] = [
+    np._core.multiarray._reconstruct,
+    np.ndarray,
+    np.dtype,
+    *(type(np.dtype(kind)) for kind in WARP_ARRAY_DTYPES),
+]
+"""The non-tensor types of a checkpoint: numpy arrays (env state's Warp arrays), with the dtypes Warp arrays use."""
+CHECKPOINT_KEYS = ("actor_state_dict", "iter", "infos")
+
+
+def load_checkpoint(path: str | os.PathLike[str], key: str = "checkpoint", map_location: Any = "cpu") -> dict:
+    """The dict of an rsl_rl / tac-loco training checkpoint, loaded without running pickled code.
+
+    ``key`` is the config key or argument the path came from (``train.resume``), named in the errors: a file that
+    is no checkpoint (random bytes, text, an exported TorchScript policy) or one holding other types.
+    """
+    where = f"{key}={str(path)!r}"
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{where} does not exist")
+    try:
+        with torch.serialization.safe_globals(CHECKPOINT_SAFE_GLOBALS):
+            loaded = torch.load(path, map_location=map_location, weights_only=True)
+    except RuntimeError as error:
+        if "TorchScript" in str(error):
+            message = f"{where} is an exported TorchScript policy, not a training checkpoint (model_<it>.pt)"
+            raise ValueError(message) from None
+        raise ValueError(f"{where} is not a training checkpoint: torch.load failed ({error})") from None
+    except (pickle.UnpicklingError, EOFError, KeyError, ValueError, TypeError, AttributeError, IndexError) as error:
+        lines = str(error).strip().splitlines() or [""]
+        detail = next((line for line in lines if "got <" in line or "Unsupported" in line), lines[-1]).strip()
+        message = f"{where} is not a training checkpoint (safe torch.load: {type(error).__name__}: {detail})"
+        raise ValueError(message) from None
+    missing = [name for name in CHECKPOINT_KEYS if not isinstance(loaded, dict) or name not in loaded]
+    if missing:
+        raise ValueError(f"{where} is not an rsl_rl training checkpoint: it has no {missing}")
+    return loaded
 
 
 def load_inference_policy(path: Path, env) -> Policy:
@@ -29,19 +76,21 @@ def runner_from_checkpoint(path: Path, env):
     from tac_loco.rl.config import tac_loco_train_cfg
     from tac_loco.rl.runner import TacLocoRunner
 
-    checkpoint = torch.load(path, map_location=env.device, weights_only=False)
-    if not isinstance(checkpoint, dict) or "actor_state_dict" not in checkpoint:
-        raise ValueError(f"{str(path)!r} is neither a TorchScript policy nor an rsl_rl training checkpoint")
-    train_cfg = tac_loco_train_cfg(tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19)
+    checkpoint = load_checkpoint(path, "policy")
+    train_cfg = tac_loco_train_cfg(tactile="tactile" in env.get_observations(), gripper=env.num_actions == 19)
     runner = TacLocoRunner(env, train_cfg, log_dir=None, device=env.device, run_config={})
-    runner.load(str(path), load_cfg={"actor": True}, map_location=env.device)
+    runner.load_checkpoint_dict(checkpoint, load_cfg={"actor": True})
     return runner
 
 
 def checkpoint_task_id(path: Path) -> str:
     """The gymnasium id of the task a training checkpoint was trained on (from its saved run config)."""
-    checkpoint = torch.load(path, map_location="cpu", weights_only=False)
-    task = ((checkpoint.get("infos") or {}).get("config") or {}).get("task") if isinstance(checkpoint, dict) else None
+    return checkpoint_task_id_of(load_checkpoint(path), path)
+
+
+def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str:
+    """The task id in a loaded checkpoint's run config; ``path`` names it in the error."""
+    task = ((checkpoint.get("infos") or {}).get("config") or {}).get("task")
     if not task or "id" not in task:
         raise ValueError(f"{str(path)!r} holds no run config with a task id (was it written by train.py?)")
     return task["id"]

@@ -133,12 +133,15 @@ class TacLocoActor(nn.Module):
     def history_latent(self, obs: TensorDict) -> torch.Tensor:
         return self.history_encoder(self.history_normalizer(self._cat(obs, self.history_groups)))
 
-    def get_latent(self, obs: TensorDict) -> torch.Tensor:
-        """The backbone input: normalised proprio + commands, tactile latent, environment latent."""
+    def get_latent(self, obs: TensorDict, env_latent: torch.Tensor | None = None) -> torch.Tensor:
+        """The backbone input: normalised proprio + commands, tactile latent, environment latent; ``env_latent``
+        (batch, latent_dim) given by the caller is used as is (the PPO update already has the privileged one)."""
         parts = [self.obs_normalizer(self._cat(obs, self.obs_groups))]
         if self.tactile_encoder is not None:
             parts.append(self.tactile_encoder(self._cat(obs, self.tactile_groups)))
-        parts.append(self.privileged_latent(obs) if self.use_privileged_latent else self.history_latent(obs))
+        if env_latent is None:
+            env_latent = self.privileged_latent(obs) if self.use_privileged_latent else self.history_latent(obs)
+        parts.append(env_latent)
         return torch.cat(parts, dim=-1)
 
     def forward(

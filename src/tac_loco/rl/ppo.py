@@ -10,17 +10,23 @@ Regularized Online Adaptation as in Deep Whole-Body Control's reference code: ev
 iteration (0, 20, 40, ...) collects its rollout with the history latent and only trains the history encoder toward
 the detached privileged latent; the other iterations collect with the privileged latent and add
 ``roa_coef * ||z_priv - sg(z_hist)||`` to the PPO loss, ``roa_coef`` ramping linearly per ``roa_coef_schedule``.
+
+The update never waits for the GPU inside its mini-batch loop: losses are summed on the device and read once per
+update, the learning rate is a float64 device tensor that the adaptive-KL rule updates in place (rsl_rl's exact
+rule, as ``torch.where``) and a fused Adam reads directly (fused optimizers take a tensor learning rate).
 """
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
+from itertools import chain
 
 import torch
 from rsl_rl.algorithms import PPO
 from rsl_rl.env import VecEnv
 from rsl_rl.storage import RolloutStorage
-from rsl_rl.utils import reduce_gradients_in_buckets, resolve_class, resolve_obs_groups
+from rsl_rl.utils import reduce_gradients_in_buckets, resolve_class, resolve_obs_groups, resolve_optimizer
 from tensordict import TensorDict
 from torch import nn
 
@@ -54,6 +60,10 @@ def mixed_surrogate(
     return torch.max(surrogate, surrogate_clipped).mean(dim=0).sum()
 
 
+PPO_LOSS_KEYS = ("surrogate", "value_loco", "value_manip", "entropy", "roa", "kl")
+"""The mean losses of a PPO update, in the order they are summed on the device."""
+
+
 class TwoStreamPPO(PPO):
     """PPO on ``TacLocoActor`` / ``TwoHeadCritic`` with per-group GAE, advantage mixing and ROA."""
 
@@ -77,6 +87,11 @@ class TwoStreamPPO(PPO):
         """``roa_coef_schedule`` is (start, end, delay, duration) in updates; ``adaptation_interval`` 0 disables the
         adaptation iterations (the history encoder is then never trained)."""
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        self.optimizer = _fused_optimizer(
+            ppo_kwargs.get("optimizer", "adam"),
+            chain(self.actor.parameters(), self.critic.parameters()),
+            self._learning_rate,
+        )
         if self.rnd or self.symmetry or self.use_mixed_precision:
             raise ValueError("TwoStreamPPO supports neither RND, symmetry augmentation nor mixed precision")
         if len(reward_groups) != 2:
@@ -85,9 +100,25 @@ class TwoStreamPPO(PPO):
         self.beta_start, self.beta_end, self.beta_steps = beta_start, beta_end, beta_steps
         self.adaptation_interval = adaptation_interval
         self.roa_coef_schedule = tuple(roa_coef_schedule)
-        self.history_optimizer = torch.optim.Adam(self._raw_actor.history_encoder.parameters(), lr=self.learning_rate)
+        self._history_learning_rate = self._learning_rate.clone()
+        """The history encoder's Adam keeps the initial learning rate (DWBC's adaptation step)."""
+        self.history_optimizer = _fused_optimizer(
+            "adam", self._raw_actor.history_encoder.parameters(), self._history_learning_rate
+        )
         self.num_updates = 0
         """Completed ``update()`` calls: the clock of beta, the ROA coefficient and the adaptation iterations."""
+
+    @property
+    def learning_rate(self) -> float:
+        """The adaptive learning rate (reading it waits for the device; the update itself never does)."""
+        return float(self._learning_rate)
+
+    @learning_rate.setter
+    def learning_rate(self, value: float) -> None:
+        if not hasattr(self, "_learning_rate"):
+            self._learning_rate = torch.tensor(float(value), dtype=torch.float64, device=self.device)
+        else:
+            self._learning_rate.fill_(float(value))
 
     @property
     def beta(self) -> float:
@@ -158,23 +189,24 @@ class TwoStreamPPO(PPO):
 
     def _update_ppo(self) -> dict[str, float]:
         beta, roa_coef = self.beta, self.roa_coef
-        self._raw_actor.use_privileged_latent = True
-        sums = dict.fromkeys(("surrogate", "value_loco", "value_manip", "entropy", "roa", "kl"), 0.0)
-        batches = self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs)
-        for batch in batches:
+        actor = self._raw_actor
+        actor.use_privileged_latent = True
+        sums = torch.zeros(len(PPO_LOSS_KEYS), device=self.device)
+        for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
             advantages = batch.advantages
             if self.normalize_advantage_per_mini_batch:
                 advantages = _normalize_per_group(advantages)
-            self.actor(batch.observations, stochastic_output=True)
-            log_prob = self._raw_actor.head_log_prob(batch.actions)
+            privileged_latent = actor.privileged_latent(batch.observations)
+            actor.distribution.update(actor.mlp(actor.get_latent(batch.observations, privileged_latent)))
+            log_prob = actor.head_log_prob(batch.actions)
             values = self.critic(batch.observations)
-            entropy = self.actor.output_entropy.mean()
-            kl = self._adapt_learning_rate(batch.old_distribution_params, self.actor.output_distribution_params)
+            entropy = actor.output_entropy.mean()
+            kl = self._adapt_learning_rate(batch.old_distribution_params, actor.output_distribution_params)
             surrogate = mixed_surrogate(log_prob, batch.old_actions_log_prob, advantages, beta, self.clip_param)
             value_losses = self._value_losses(values, batch)
             with torch.no_grad():
-                history_latent = self.actor.history_latent(batch.observations)
-            roa = (self.actor.privileged_latent(batch.observations) - history_latent).norm(dim=-1).mean()
+                history_latent = actor.history_latent(batch.observations)
+            roa = (privileged_latent - history_latent).norm(dim=-1).mean()
             loss = surrogate + self.value_loss_coef * value_losses.sum() - self.entropy_coef * entropy + roa_coef * roa
 
             self.optimizer.zero_grad()
@@ -184,17 +216,15 @@ class TwoStreamPPO(PPO):
             nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
             nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
             self.optimizer.step()
-
-            values_now = (surrogate.item(), *value_losses.detach().tolist(), entropy.item(), roa.item(), kl)
-            for key, value in zip(sums, values_now, strict=True):
-                sums[key] += value
-        num = self.num_learning_epochs * self.num_mini_batches
-        means = {key: value / num for key, value in sums.items()}
-        return {**means, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
+            with torch.no_grad():
+                sums += torch.stack((surrogate, *value_losses, entropy, roa, kl))
+        means = (sums / (self.num_learning_epochs * self.num_mini_batches)).tolist()
+        losses = dict(zip(PPO_LOSS_KEYS, means, strict=True))
+        return {**losses, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
 
     def _update_history_encoder(self) -> dict[str, float]:
         """DWBC's adaptation step: the history latent regresses onto the detached privileged latent."""
-        total = 0.0
+        total = torch.zeros((), device=self.device)
         encoder = self._raw_actor.history_encoder
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
             with torch.no_grad():
@@ -206,8 +236,8 @@ class TwoStreamPPO(PPO):
                 reduce_gradients_in_buckets(encoder.parameters(), self.gpu_world_size, self.grad_reduce_bucket_mb)
             nn.utils.clip_grad_norm_(encoder.parameters(), self.max_grad_norm)
             self.history_optimizer.step()
-            total += loss.item()
-        return {"adaptation": total / (self.num_learning_epochs * self.num_mini_batches), "beta": self.beta}
+            total += loss.detach()
+        return {"adaptation": float(total) / (self.num_learning_epochs * self.num_mini_batches), "beta": self.beta}
 
     def _value_losses(self, values: torch.Tensor, batch: RolloutStorage.Batch) -> torch.Tensor:
         """(2,) mean squared value errors per head, clipped around the rollout values like rsl_rl's PPO."""
@@ -216,27 +246,27 @@ class TwoStreamPPO(PPO):
         clipped = batch.values + (values - batch.values).clamp(-self.clip_param, self.clip_param)
         return torch.max((values - batch.returns).pow(2), (clipped - batch.returns).pow(2)).mean(dim=0)
 
-    def _adapt_learning_rate(self, old_params: tuple[torch.Tensor, ...], new_params: tuple[torch.Tensor, ...]) -> float:
-        """KL(old || new) over the whole action, and rsl_rl's adaptive learning-rate rule on it."""
-        with torch.inference_mode():
+    def _adapt_learning_rate(
+        self, old_params: tuple[torch.Tensor, ...], new_params: tuple[torch.Tensor, ...]
+    ) -> torch.Tensor:
+        """KL(old || new) over the whole action (0-dim tensor), and rsl_rl's adaptive learning-rate rule on it:
+        /1.5 (at least 1e-5) above twice the desired KL, x1.5 (at most 1e-2) within (0, half of it), applied to the
+        float64 learning-rate tensor the optimizer reads, so no host sync."""
+        with torch.no_grad():
             kl_mean = self.actor.get_kl_divergence(old_params, new_params).mean()
             if self.is_multi_gpu:
                 torch.distributed.all_reduce(kl_mean, op=torch.distributed.ReduceOp.SUM)
                 kl_mean /= self.gpu_world_size
             if self.desired_kl is None or self.schedule != "adaptive":
-                return float(kl_mean)
-            if self.gpu_global_rank == 0:
-                if kl_mean > self.desired_kl * 2.0:
-                    self.learning_rate = max(1e-5, self.learning_rate / 1.5)
-                elif 0.0 < kl_mean < self.desired_kl / 2.0:
-                    self.learning_rate = min(1e-2, self.learning_rate * 1.5)
+                return kl_mean
+            lr = self._learning_rate
+            lowered = (lr / 1.5).clamp(min=1e-5)
+            raised = (lr * 1.5).clamp(max=1e-2)
+            low_kl = (kl_mean > 0.0) & (kl_mean < self.desired_kl / 2.0)
+            lr.copy_(torch.where(kl_mean > self.desired_kl * 2.0, lowered, torch.where(low_kl, raised, lr)))
             if self.is_multi_gpu:
-                lr = torch.tensor(self.learning_rate, device=self.device)
                 torch.distributed.broadcast(lr, src=0)
-                self.learning_rate = lr.item()
-            for group in self.optimizer.param_groups:
-                group["lr"] = self.learning_rate
-        return float(kl_mean)
+        return kl_mean
 
     def eval_mode(self) -> None:
         """Evaluation runs the deployable history path."""
@@ -254,6 +284,8 @@ class TwoStreamPPO(PPO):
         load_iteration = super().load(loaded_dict, load_cfg, strict)
         if load_cfg is None or load_cfg.get("optimizer"):
             self.history_optimizer.load_state_dict(loaded_dict["history_optimizer_state_dict"])
+            _keep_learning_rate(self.optimizer, self._learning_rate)
+            _keep_learning_rate(self.history_optimizer, self._history_learning_rate)
         if load_iteration:
             self.num_updates = loaded_dict["num_updates"]
         return load_iteration
@@ -268,13 +300,30 @@ class TwoStreamPPO(PPO):
         num_groups = len(alg_cfg.get("reward_groups", ("loco", "manip")))
         actor = actor_class(obs, cfg["obs_groups"], "actor", env.num_actions, **actor_cfg).to(device)
         critic = critic_class(obs, cfg["obs_groups"], "critic", num_groups, **critic_cfg).to(device)
-        print(f"Actor Model: {actor}\nCritic Model: {critic}")
+        if cfg.get("print_model", False):
+            print(f"Actor Model: {actor}\nCritic Model: {critic}")
         storage = GroupRolloutStorage(
             env.num_envs, cfg["num_steps_per_env"], obs, [env.num_actions], num_groups, device
         )
         alg = alg_class(actor, critic, storage, device=device, **alg_cfg, multi_gpu_cfg=cfg["multi_gpu"])
         alg.compile(cfg.get("torch_compile_mode"))
         return alg
+
+
+def _fused_optimizer(name: str, params, learning_rate: torch.Tensor) -> torch.optim.Optimizer:
+    """rsl_rl's optimizer ``name`` in its fused form, reading the learning rate from the tensor ``learning_rate``
+    (which the adaptive schedule updates in place)."""
+    optimizer_class = resolve_optimizer(name)
+    if "fused" not in inspect.signature(optimizer_class).parameters:
+        raise ValueError(f"algorithm.optimizer={name!r} has no fused form; allowed: adam, adamw, sgd")
+    return optimizer_class(params, lr=learning_rate, fused=True)
+
+
+def _keep_learning_rate(optimizer: torch.optim.Optimizer, learning_rate: torch.Tensor) -> None:
+    """``load_state_dict`` replaces the param groups' learning-rate tensors; point them back at the live one (whose
+    value the checkpoint's ``infos["learning_rate"]`` restores, as rsl_rl overwrites the optimizer's at each step)."""
+    for group in optimizer.param_groups:
+        group["lr"] = learning_rate
 
 
 def _normalize_per_group(advantages: torch.Tensor) -> torch.Tensor:

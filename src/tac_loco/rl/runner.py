@@ -1,22 +1,30 @@
-"""``OnPolicyRunner`` whose final checkpoint carries the resolved config and the env's full state, so ``resume``
-continues bit for bit: a 2-iteration run resumed for 1 ends with the parameters of a 3-iteration run."""
+"""``OnPolicyRunner`` with a rollout loop free of host syncs, atomic and safely loaded checkpoints, a clean stop on
+SIGINT / SIGTERM or a time budget, and final checkpoints that carry the resolved config and the env's full state,
+so ``resume`` continues bit for bit: a 2-iteration run resumed for 1 ends with the parameters of a 3-iteration run.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import threading
 import time
+from collections.abc import Iterator
 from typing import Any
 
 import torch
 import torch.distributed
 from rsl_rl.runners import OnPolicyRunner
+from tensordict import TensorDict
 
 from tac_loco.envs import snapshot
 from tac_loco.launch import torchrun_ranks
+from tac_loco.rl.checkpoint import load_checkpoint
+from tac_loco.rl.logger import DeviceLogger
+from tac_loco.utils.atomic import atomic_torch_save
 
-
-class _TimeBudgetSpent(Exception):
-    """Raised after the iteration that spent the wall-clock budget, once it is logged."""
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class TacLocoRunner(OnPolicyRunner):
@@ -30,34 +38,103 @@ class TacLocoRunner(OnPolicyRunner):
 
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str, run_config: dict[str, Any]) -> None:
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        if self.cfg.get("tf32", False) and str(device).startswith("cuda"):
+            torch.backends.cuda.matmul.allow_tf32 = True
+            torch.backends.cudnn.allow_tf32 = True
+        self.logger = DeviceLogger(
+            log_dir=log_dir,
+            cfg=self.cfg,
+            env_cfg=self.env.cfg,
+            num_envs=self.env.num_envs,
+            is_distributed=self.is_distributed,
+            gpu_world_size=self.gpu_world_size,
+            gpu_global_rank=self.gpu_global_rank,
+            device=self.device,
+        )
         self.run_config = run_config
         self._learning_until: int | None = None
         """The last iteration of the ``learn`` call in progress; None outside one (every save is then final)."""
+        self.stopped_by: str | None = None
+        """Why the last ``learn`` ended early: "time budget", "SIGINT" or "SIGTERM"; None when it ran through."""
+        self.last_checkpoint: str | None = None
+        """The path of the last checkpoint written (on rank 0; None elsewhere or before any save)."""
 
     def learn(
         self, num_learning_iterations: int, init_at_random_ep_len: bool = False, max_seconds: float | None = None
     ) -> None:
-        """rsl_rl's loop; with ``max_seconds`` it stops after the first iteration that ends past that wall-clock
-        budget (all ranks at the same iteration) and writes the final checkpoint as a finished run does."""
-        log = self.logger.log
-        self._learning_until = self.current_learning_iteration + num_learning_iterations - 1
+        """rsl_rl 5.5.1's loop, without host syncs inside the rollout: NaN checks and episode statistics stay on
+        the device and are read once per iteration.
+
+        It ends early, after a full iteration and with the final checkpoint a finished run writes (env state
+        included), when ``max_seconds`` of wall-clock time have passed or on SIGINT / SIGTERM (a second one aborts
+        at once); ``stopped_by`` then says why. Several ranks stop at the same iteration.
+        """
+        if init_at_random_ep_len:
+            self.env.episode_length_buf = torch.randint_like(
+                self.env.episode_length_buf, high=int(self.env.max_episode_length)
+            )
+        obs = self.env.get_observations().to(self.device)
+        self.alg.train_mode()
+        if self.is_distributed:
+            print(f"Synchronizing parameters for rank {self.gpu_global_rank}...")
+            self.alg.broadcast_parameters()
+        self.logger.init_logging_writer()
+
+        start_it = self.current_learning_iteration
+        total_it = start_it + num_learning_iterations
+        self._learning_until = total_it - 1
+        self.stopped_by = None
         deadline = None if max_seconds is None else time.monotonic() + max_seconds
-
-        def log_then_check_budget(**kwargs: Any) -> None:
-            log(**kwargs)
-            if deadline is not None and self._all_ranks_agree(time.monotonic() >= deadline):
-                raise _TimeBudgetSpent
-
-        self.logger.log = log_then_check_budget
+        check_for_nan = self.cfg.get("check_for_nan", True)
         try:
-            super().learn(num_learning_iterations, init_at_random_ep_len=init_at_random_ep_len)
-        except _TimeBudgetSpent:
+            with _stop_requests() as signals:
+                for it in range(start_it, total_it):
+                    start = time.time()
+                    with torch.inference_mode():
+                        nan_found = None
+                        for _ in range(self.cfg["num_steps_per_env"]):
+                            actions = self.alg.act(obs)
+                            obs, rewards, dones, extras = self.env.step(actions.to(self.env.device))
+                            if check_for_nan:
+                                found = _nan_flags(obs, rewards, dones)
+                                nan_found = found if nan_found is None else nan_found | found
+                            obs, rewards, dones = (obs.to(self.device), rewards.to(self.device), dones.to(self.device))
+                            self.alg.process_env_step(obs, rewards, dones, extras)
+                            self.logger.process_env_step(rewards, dones, extras, None)
+                        if nan_found is not None:
+                            _raise_on_nan(nan_found, list(obs.keys()))
+                        elif str(self.device).startswith("cuda"):
+                            torch.cuda.synchronize(self.device)  # the collection time is the GPU's, not the queue's
+                        stop = time.time()
+                        collect_time = stop - start
+                        start = stop
+                        self.alg.compute_returns(obs)
+                    loss_dict = self.alg.update()
+                    stop = time.time()
+                    learn_time = stop - start
+                    self.current_learning_iteration = it
+                    self.logger.log(
+                        it=it,
+                        start_it=start_it,
+                        total_it=total_it,
+                        collect_time=collect_time,
+                        learn_time=learn_time,
+                        loss_dict=loss_dict,
+                        learning_rate=self.alg.learning_rate,
+                        action_std=self.alg.get_policy().output_std,
+                        rnd_weight=None,
+                    )
+                    budget_spent = deadline is not None and time.monotonic() >= deadline
+                    if self._all_ranks_agree(budget_spent or bool(signals)):
+                        self.stopped_by = signals[0] if signals else "time budget"
+                        break
+                    if self.logger.writer is not None and it % self.cfg["save_interval"] == 0:
+                        self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
             self._learning_until = None
             if self.logger.writer is not None:
                 self.save(os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt"))
                 self.logger.stop_logging_writer()
         finally:
-            self.logger.log = log
             self._learning_until = None
 
     def _configure_multi_gpu(self) -> None:
@@ -69,34 +146,60 @@ class TacLocoRunner(OnPolicyRunner):
             return
         self.is_distributed = True
         self.gpu_global_rank, self.gpu_local_rank, self.gpu_world_size = ranks
-        self.cfg["multi_gpu"] = dict(global_rank=ranks.rank, local_rank=ranks.local_rank, world_size=ranks.world_size)
+        self.cfg["multi_gpu"] = {
+            "global_rank": ranks.rank,
+            "local_rank": ranks.local_rank,
+            "world_size": ranks.world_size,
+        }
         if not torch.distributed.is_initialized():
             torch.distributed.init_process_group(backend="gloo", rank=ranks.rank, world_size=ranks.world_size)
 
-    def _all_ranks_agree(self, spent: bool) -> bool:
-        """True when any rank has spent its budget, so every rank leaves the loop at the same iteration."""
+    def _all_ranks_agree(self, stop: bool) -> bool:
+        """True when any rank wants to stop, so every rank leaves the loop at the same iteration (one all-reduce
+        per iteration on several ranks)."""
         if not self.is_distributed:
-            return spent
-        flag = torch.tensor(float(spent), device=self.device)
+            return stop
+        flag = torch.tensor(float(stop), device=self.device)
         torch.distributed.all_reduce(flag, op=torch.distributed.ReduceOp.MAX)
         return bool(flag.item())
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        """rsl_rl saves every ``save_interval`` iterations inside its loop and once after it; the env state goes
-        only into saves of the loop's last iteration (or outside ``learn``)."""
+        """rsl_rl's checkpoint layout (``alg.save()`` plus ``iter`` and ``infos``), written atomically: a crash or a
+        kill mid-write leaves the previous file under ``path``. The env state goes only into saves of the loop's
+        last iteration (or outside ``learn``)."""
         extra = {"config": self.run_config, "learning_rate": self.alg.learning_rate}
         final = self._learning_until is None or self.current_learning_iteration >= self._learning_until
         if final and not self.is_distributed:
             extra["env_state"] = snapshot.capture(self.env)
-        super().save(path, {**(infos or {}), **extra})
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = {**(infos or {}), **extra}
+        atomic_torch_save(saved, path)
+        self.last_checkpoint = path
+        self.logger.save_model(path, self.current_learning_iteration)
 
-    def resume(self, path: str, fresh_envs: bool = False) -> None:
-        """Load a checkpoint of this run's config and continue after its last iteration.
+    def load(
+        self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None
+    ) -> dict:
+        """rsl_rl's ``load`` through the safe loader (``torch.load(weights_only=True)``); returns the infos."""
+        return self.load_checkpoint_dict(load_checkpoint(path, "checkpoint", map_location), load_cfg, strict)
+
+    def load_checkpoint_dict(self, checkpoint: dict, load_cfg: dict | None = None, strict: bool = True) -> dict:
+        """Restore what ``load_cfg`` selects (everything when None) from a loaded checkpoint; returns its infos."""
+        if self.alg.load(checkpoint, load_cfg, strict):
+            self.current_learning_iteration = checkpoint["iter"]
+        return checkpoint["infos"]
+
+    def resume(self, path: str, fresh_envs: bool = False, checkpoint: dict | None = None) -> None:
+        """Load a checkpoint of this run's config (``checkpoint``: already loaded from ``path``) and continue after
+        its last iteration.
 
         Its env state makes the continuation bit-exact; ``fresh_envs`` restores the learner only and every env
         starts a new episode, which a checkpoint without env state (an interval or a multi-rank one) needs.
         """
-        infos = self.load(path, map_location=self.device)
+        if checkpoint is None:
+            checkpoint = load_checkpoint(path, "train.resume")
+        infos = self.load_checkpoint_dict(checkpoint)
         if not infos or "learning_rate" not in infos:
             raise ValueError(f"train.resume={path!r} is not a tac-loco training checkpoint (no learning_rate in it)")
         if not fresh_envs:
@@ -108,10 +211,76 @@ class TacLocoRunner(OnPolicyRunner):
                 )
             if "env_state" not in infos:
                 raise ValueError(
-                    f"train.resume={path!r} holds no env state (only a run's last checkpoint does), so it cannot "
-                    "continue bit for bit; pass train.fresh_envs=true to continue it with every env starting a new "
-                    "episode"
+                    f"train.resume={path!r} holds no env state (only a run's last checkpoint and an interrupted "
+                    "run's one do), so it cannot continue bit for bit; pass train.fresh_envs=true to continue it "
+                    "with every env starting a new episode"
                 )
             snapshot.restore(self.env, infos["env_state"])
         self.alg.learning_rate = infos["learning_rate"]
         self.current_learning_iteration += 1  # rsl_rl stores the index of the last finished iteration
+
+
+NAN_MESSAGES = {
+    "rewards": "The rewards returned by the environment contain NaN values. This usually indicates a bug in the"
+    " environment's reward computation.",
+    "dones": "The dones returned by the environment contain NaN values. This usually indicates a bug in the"
+    " environment's termination logic.",
+}
+"""rsl_rl's ``check_nan`` texts; the one for an observation group is ``_observation_nan_message``."""
+
+
+def _nan_flags(obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor) -> torch.Tensor:
+    """(G + 2,) bool on the device: NaN in each observation group, in the rewards, in the dones."""
+    tensors = [*obs.values(), rewards]
+    if dones.is_floating_point():
+        tensors.append(dones)
+    flags = [torch.isnan(tensor).any() for tensor in tensors]
+    if not dones.is_floating_point():
+        flags.append(torch.zeros((), dtype=torch.bool, device=rewards.device))  # bool / int dones cannot be NaN
+    return torch.stack(flags)
+
+
+def _observation_nan_message(group: str) -> str:
+    return (
+        f"The observation group '{group}' returned by the environment contains NaN values. This usually indicates"
+        " a bug in the environment's step() or reset() function."
+    )
+
+
+def _raise_on_nan(found: torch.Tensor, groups: list[str]) -> None:
+    """rsl_rl's ``check_nan`` error for the first source (observation groups, rewards, dones) that held a NaN in
+    any step of the rollout; one host transfer."""
+    flags = found.tolist()
+    for source, flag in zip([*groups, "rewards", "dones"], flags, strict=True):
+        if flag:
+            raise ValueError(NAN_MESSAGES.get(source) or _observation_nan_message(source))
+
+
+@contextlib.contextmanager
+def _stop_requests() -> Iterator[list[str]]:
+    """During the block, SIGINT and SIGTERM append their name to the yielded list instead of killing the process,
+    and put back the previous handlers, so a second one acts at once (Ctrl-C: KeyboardInterrupt). Off the main
+    thread (where Python cannot install handlers) the list stays empty."""
+    requests: list[str] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield requests
+        return
+    previous = {sig: signal.getsignal(sig) for sig in STOP_SIGNALS}
+
+    def restore() -> None:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    def request_stop(signum: int, frame: Any) -> None:
+        name = signal.Signals(signum).name
+        requests.append(name)
+        restore()
+        message = f"{name} received: stopping after this iteration with a resumable checkpoint"
+        print(f"\ntrain: {message} ({name} again aborts at once)", flush=True)
+
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, request_stop)
+    try:
+        yield requests
+    finally:
+        restore()
