@@ -5,30 +5,57 @@
     python train.py task=tac_loco train.resume=logs/tac_loco/<run>/model_1.pt train.max_iterations=1
     python train.py task=tac_loco train.max_minutes=9                 # stop and checkpoint after 9 minutes
 
+Ctrl-C (SIGINT) or SIGTERM stops after the running iteration with a resumable checkpoint and prints the command
+that resumes it; the exit status is then 128 + the signal number (130 for Ctrl-C, 143 for SIGTERM). A second Ctrl-C
+aborts at once.
+
 Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per GPU, rsl_rl's multi-GPU PPO); with
 ``sim.device=cpu`` the same ranks run on the CPU over gloo.
 """
 
 from __future__ import annotations
 
+import re
+import shlex
+import signal
+import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
+from tac_loco.run_checks import check_run_cfg
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
 CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
+CHECKPOINT_NAME = re.compile(r"^model_(\d+)\.pt$")
+
+
+@dataclass(frozen=True)
+class TrainOutcome:
+    checkpoint: Path
+    """The last checkpoint of the run (written by rank 0)."""
+    stopped_by: str | None
+    """None when every iteration ran; else "time budget", "SIGINT" or "SIGTERM"."""
 
 
 def train(cfg: DictConfig) -> Path:
     """Run the configured training; returns the last checkpoint's path."""
+    return run(cfg).checkpoint
+
+
+def run(cfg: DictConfig) -> TrainOutcome:
+    """Check the config, build the env and runner, train, export; prints where everything went."""
+    check_run_cfg(cfg, "train")
+    from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
     from tac_loco.rl import tac_loco_train_cfg
+    from tac_loco.rl.checkpoint import checkpoint_task_id_of, load_checkpoint
     from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
+    from tac_loco.utils.atomic import atomic_write_text
 
     ranks = torchrun_ranks()
     rank, device = ranks.rank, rank_device(cfg.sim.device, ranks)
@@ -36,45 +63,149 @@ def train(cfg: DictConfig) -> Path:
     num_envs = cfg.env.num_envs or defaults["num_envs"]
     iterations = cfg.train.max_iterations or defaults["max_iterations"]
     resume = Path(cfg.train.resume) if cfg.train.resume else None
-    if resume is not None and not resume.is_file():
-        raise FileNotFoundError(f"train.resume={str(resume)!r} does not exist")
+    checkpoint = None
+    if resume is not None:
+        checkpoint = load_checkpoint(resume, "train.resume")
+        trained_on = checkpoint_task_id_of(checkpoint, resume)
+        if trained_on != cfg.task.id:
+            raise ValueError(
+                f"train.resume={str(resume)!r} was trained on task {trained_on!r}, this run is task {cfg.task.id!r} "
+                f"(task={cfg.task.name}): a checkpoint continues only its own task, with or without train.fresh_envs"
+            )
 
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     variant = cfg.task.name
     train_cfg = tac_loco_train_cfg(
-        tactile="tactile" in env.get_observations().keys(),
+        tactile="tactile" in env.get_observations(),
         gripper=env.num_actions == 19,
         max_iterations=iterations,
         save_interval=cfg.train.save_interval,
         experiment_name=variant,
         run_name=cfg.train.run_name,
         logger=cfg.train.logger,
+        print_model=cfg.train.print_model,
+        tf32=cfg.train.tf32,
     )
     train_cfg["seed"] = cfg.seed
-    run_name = cfg.train.run_name or time.strftime("%Y%m%d-%H%M%S")
-    run_dir = resume.parent if resume else Path(cfg.train.log_dir) / variant / run_name
+    run_dir = _run_dir(cfg, variant, resume, checkpoint)
     run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
     if resume is not None:
-        runner.resume(str(resume), fresh_envs=cfg.train.fresh_envs)
-    elif rank == 0:  # other ranks write nothing (rsl_rl's logger is off there), so their clocks need not agree
+        runner.resume(str(resume), fresh_envs=cfg.train.fresh_envs, checkpoint=checkpoint)
+        del checkpoint  # the env state (hundreds of MB at 4096 envs) is in the env now
+    if rank == 0 and (resume is None or run_dir != resume.parent):
+        # other ranks write nothing (rsl_rl's logger is off there), so their clocks need not agree
         run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    print(f"train: {variant} ({cfg.task.id}), {num_envs} envs on {device}, {iterations} iterations from "
-          f"{runner.current_learning_iteration}, logs in {run_dir}", flush=True)  # fmt: skip
+        resumed_from = {"resumed_from": str(resume)} if resume is not None else {}
+        atomic_write_text(
+            run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.to_container(cfg, resolve=True) | resumed_from)
+        )
+    start = runner.current_learning_iteration
+    print(
+        f"train: {variant} ({cfg.task.id}), {num_envs} envs on {device}, {iterations} iterations from {start}, "
+        f"logs in {run_dir}",
+        flush=True,
+    )
     max_seconds = None if cfg.train.max_minutes is None else 60.0 * cfg.train.max_minutes
     fresh_start = resume is None or cfg.train.fresh_envs
     runner.learn(num_learning_iterations=iterations, init_at_random_ep_len=fresh_start, max_seconds=max_seconds)
-    checkpoint = run_dir / f"model_{runner.current_learning_iteration}.pt"
-    if cfg.train.export and rank == 0:
-        export_env_policy(runner, env, run_dir / "exported")
-    return checkpoint
+    last = runner.current_learning_iteration
+    outcome = TrainOutcome(run_dir / f"model_{last}.pt", runner.stopped_by)
+    interrupted = outcome.stopped_by in ("SIGINT", "SIGTERM")
+    exported = run_dir / "exported"
+    if cfg.train.export and rank == 0 and not interrupted:
+        export_env_policy(runner, env, exported)
+    if rank == 0:
+        remaining = start + iterations - 1 - last
+        more = remaining if remaining > 0 else iterations
+        exported_to = exported if cfg.train.export and not interrupted else None
+        _print_summary(cfg, outcome, exported_to, more, num_envs, exact=not runner.is_distributed)
+    return outcome
+
+
+def _run_dir(cfg: DictConfig, variant: str, resume: Path | None, checkpoint: dict | None) -> Path:
+    """A new run's folder; a resumed run continues in its checkpoint's folder when that checkpoint is the folder's
+    latest, else in a new sibling ``<run>_resumed_<it>`` (so no later checkpoint of the old run is overwritten)."""
+    if resume is None or checkpoint is None:
+        return Path(cfg.train.log_dir) / variant / (cfg.train.run_name or time.strftime("%Y%m%d-%H%M%S"))
+    iteration = int(checkpoint["iter"])
+    saved = [int(match[1]) for path in resume.parent.iterdir() if (match := CHECKPOINT_NAME.match(path.name))]
+    if max(saved, default=iteration) <= iteration:
+        return resume.parent
+    base = resume.parent.with_name(f"{resume.parent.name}_resumed_{iteration}")
+    candidate, copy = base, 1
+    while candidate.exists():
+        copy += 1
+        candidate = base.with_name(f"{base.name}_{copy}")
+    return candidate
+
+
+def resume_command(cfg: DictConfig, checkpoint: Path, iterations: int, num_envs: int) -> str:
+    """The command line that continues ``checkpoint`` for ``iterations`` more iterations with this run's settings:
+    the command line's overrides (under Hydra) with the task, env count, device and seed made explicit."""
+    fixed = {
+        "task": cfg.task.name,
+        "env.num_envs": str(num_envs),
+        "sim.device": str(cfg.sim.device),
+        "seed": str(cfg.seed),
+        "train.resume": str(checkpoint),
+        "train.max_iterations": str(iterations),
+    }
+    overrides = [
+        override
+        for override in _command_line_overrides()
+        if override.split("=", 1)[0].lstrip("+~") not in (*fixed, "train.fresh_envs")
+    ]
+    words = ["python", "train.py", *(f"{key}={value}" for key, value in fixed.items()), *overrides]
+    return " ".join(shlex.quote(word) for word in words)
+
+
+def _command_line_overrides() -> list[str]:
+    from hydra.core.hydra_config import HydraConfig
+
+    return list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+
+
+def _print_summary(
+    cfg: DictConfig, outcome: TrainOutcome, exported: Path | None, more: int, num_envs: int, exact: bool
+) -> None:
+    """Where the run ended and what to do next with it; ``more`` is the iteration count of the resume command
+    (what was left of the run, or as many as it ran), ``exact`` whether the checkpoint holds the env state."""
+    checkpoint = outcome.checkpoint
+    if outcome.stopped_by == "time budget":
+        print(
+            f"train: stopped on the time budget (train.max_minutes={cfg.train.max_minutes}) after iteration "
+            f"{checkpoint.stem.removeprefix('model_')}",
+            flush=True,
+        )
+    elif outcome.stopped_by is not None:
+        print(f"train: stopped by {outcome.stopped_by} after iteration {checkpoint.stem.removeprefix('model_')}")
+    policy = exported / "policy.pt" if exported is not None else checkpoint
+    state = (
+        "env state included: resumes exactly"
+        if exact
+        else "no env state (several ranks): resume it with train.fresh_envs=true"
+    )
+    fresh = "" if exact else " train.fresh_envs=true"
+    lines = [
+        f"last checkpoint: {checkpoint} ({state})",
+        f"exported policy: {exported}"
+        if exported is not None
+        else f"export it: python -m tac_loco.export {shlex.quote(str(checkpoint))}",
+        f"play:     python play.py task={cfg.task.name} play.policy={shlex.quote(str(policy))}",
+        f"evaluate: python evaluate.py task={cfg.task.name} eval.policy={shlex.quote(str(checkpoint))}",
+        f"resume:   {resume_command(cfg, checkpoint, more, num_envs)}{fresh}",
+        "(interval checkpoints hold no env state: resume them with train.fresh_envs=true)",
+    ]
+    print("train: done\n  " + "\n  ".join(lines), flush=True)
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
     torch.backends.cudnn.deterministic = True
-    train(cfg)
+    outcome = run(cfg)
+    if outcome.stopped_by in ("SIGINT", "SIGTERM"):
+        sys.exit(128 + signal.Signals[outcome.stopped_by].value)
 
 
 if __name__ == "__main__":

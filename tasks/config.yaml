@@ -23,7 +23,7 @@ play:
 
 train:
   max_iterations: null    # null: 10000 on a GPU (the paper's schedule), 10 on a CPU
-  resume: null            # a checkpoint (model_<it>.pt) of the same config to continue bit for bit
+  resume: null            # a model_<it>.pt of the same task; a last or interrupted one resumes bit for bit
   fresh_envs: false       # resume from a checkpoint without env state (an interval one): envs start new episodes
   max_minutes: null       # wall-clock budget: stop after the iteration that passes it, writing the last checkpoint
   log_dir: logs           # runs go to <log_dir>/<task name>/<run_name or time stamp>
@@ -31,6 +31,8 @@ train:
   save_interval: 500
   logger: tensorboard
   export: true            # write policy.pt / policy.onnx / policy.json next to the last checkpoint
+  print_model: false      # print the actor and critic modules at start-up
+  tf32: false             # TF32 matmuls on CUDA (faster PPO update, ~1e-3 relative matmul error)
 
 eval:
   policy: zero            # zero, random, or a checkpoint / exported TorchScript path

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 from rsl_rl.runners import OnPolicyRunner
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 from test_rl_fake_env import FakeTwoGroupEnv
 from test_rl_ppo import small_cfg
 
+from tac_loco.envs import snapshot
 from tac_loco.rl import TwoStreamPPO, tac_loco_train_cfg
+from tac_loco.rl.checkpoint import load_checkpoint
+from tac_loco.rl.runner import TacLocoRunner
 
 
 def test_paper_config_trains_two_iterations_and_logs(tmp_path) -> None:
@@ -57,3 +61,75 @@ def test_checkpoint_restores_the_update_counter(tmp_path) -> None:
     weights_only = OnPolicyRunner(FakeTwoGroupEnv(num_envs=4), small_cfg(), None, "cpu")
     weights_only.load(str(path), load_cfg={"actor": True, "critic": True})
     assert weights_only.alg.num_updates == 0
+
+
+class NanTactileEnv(FakeTwoGroupEnv):
+    """Its tactile maps turn NaN in one env at the third step."""
+
+    def step(self, actions: torch.Tensor):
+        obs, rewards, dones, extras = super().step(actions)
+        if int(self.episode_length_buf[0]) == 3:
+            obs["tactile"][1, 5] = float("nan")
+        return obs, rewards, dones, extras
+
+
+def test_nan_in_a_rollout_is_reported_with_the_group_name() -> None:
+    runner = TacLocoRunner(NanTactileEnv(num_envs=4), small_cfg(num_steps_per_env=6), None, "cpu", run_config={})
+    with pytest.raises(ValueError, match="observation group 'tactile' returned by the environment contains NaN"):
+        runner.learn(1)
+    assert runner.alg.num_updates == 0  # found before the update
+
+
+def test_sync_free_runner_logs_rsl_rls_keys(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr(snapshot, "capture", lambda env: {"rng": torch.get_rng_state()})  # the fake env has no sim
+    cfg = small_cfg(num_steps_per_env=12, adaptation_interval=0)
+    runner = TacLocoRunner(FakeTwoGroupEnv(num_envs=4), cfg, str(tmp_path), "cpu", run_config={})
+    runner.learn(2)
+    events = EventAccumulator(str(tmp_path))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {"Train/mean_reward", "Train/mean_episode_length", "Train/step_reward_loco", "Loss/kl"} <= tags
+    lengths = [event.value for event in events.Scalars("Train/mean_episode_length")]
+    assert lengths == [10.0, 10.0]  # the fake env's episodes all time out after 10 steps
+
+
+def test_a_save_that_fails_mid_write_keeps_the_previous_checkpoint(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr(snapshot, "capture", lambda env: {"rng": torch.get_rng_state()})
+    runner = TacLocoRunner(FakeTwoGroupEnv(num_envs=4), small_cfg(), None, "cpu", run_config={"task": {"id": "x"}})
+    path = tmp_path / "model_0.pt"
+    runner.save(str(path))
+    saved_iteration = torch.load(path, weights_only=False)["iter"]
+    real_save = torch.save
+
+    def half_then_fail(obj, file, *args, **kwargs) -> None:
+        real_save(obj, file, *args, **kwargs)
+        file.seek(file.tell() // 2)
+        file.truncate()
+        raise OSError("disk full")
+
+    monkeypatch.setattr(torch, "save", half_then_fail)
+    runner.current_learning_iteration = 7
+    with pytest.raises(OSError, match="disk full"):
+        runner.save(str(path))
+    monkeypatch.setattr(torch, "save", real_save)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model_0.pt"]  # no temporary file left behind
+    reloaded = TacLocoRunner(FakeTwoGroupEnv(num_envs=4), small_cfg(), None, "cpu", run_config={})
+    reloaded.load(str(path))
+    assert reloaded.current_learning_iteration == saved_iteration == 0
+
+
+@pytest.mark.parametrize("kind", ["random bytes", "text", "torchscript", "foreign pickle"])
+def test_loading_a_file_that_is_no_checkpoint_names_the_key_and_path(tmp_path, kind: str) -> None:
+    path = tmp_path / "model_3.pt"
+    if kind == "random bytes":
+        path.write_bytes(bytes(range(256)) * 16)
+    elif kind == "text":
+        path.write_text("iteration: 3\n")
+    elif kind == "torchscript":
+        torch.jit.script(torch.nn.Linear(2, 2)).save(str(path))
+    else:
+        torch.save({"actor_state_dict": {}, "iter": 0, "infos": {"callback": print}}, path)
+    with pytest.raises(ValueError, match=rf"^train\.resume='{path}' is (not a|an exported TorchScript)") as error:
+        load_checkpoint(path, "train.resume")
+    if kind == "foreign pickle":
+        assert "GLOBAL print was not an allowed global" in str(error.value)  # the type it refused

@@ -50,8 +50,10 @@ def load_checkpoint(path: str | os.PathLike[str], key: str = "checkpoint", map_l
             raise ValueError(message) from None
         raise ValueError(f"{where} is not a training checkpoint: torch.load failed ({error})") from None
     except (pickle.UnpicklingError, EOFError, KeyError, ValueError, TypeError, AttributeError, IndexError) as error:
-        lines = str(error).strip().splitlines() or [""]
-        detail = next((line for line in lines if "got <" in line or "Unsupported" in line), lines[-1]).strip()
+        text = str(error)
+        if "WeightsUnpickler error:" in text:  # the type it refused, without torch's advice to load unsafely
+            text = text.split("WeightsUnpickler error:", 1)[1].split(". ", 1)[0]
+        detail = text.strip().splitlines()[0] if text.strip() else ""
         message = f"{where} is not a training checkpoint (safe torch.load: {type(error).__name__}: {detail})"
         raise ValueError(message) from None
     missing = [name for name in CHECKPOINT_KEYS if not isinstance(loaded, dict) or name not in loaded]

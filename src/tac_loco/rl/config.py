@@ -26,12 +26,16 @@ def tac_loco_train_cfg(
     experiment_name: str = "tac_loco",
     run_name: str = "",
     logger: str = "tensorboard",
+    print_model: bool = False,
+    tf32: bool = False,
 ) -> dict[str, Any]:
     """A fresh train-config dict for ``OnPolicyRunner(env, cfg, log_dir, device)``.
 
     ``tactile=False`` drops the tactile encoder and the tactile group from the actor and critic (proprio-only
     variants); ``gripper=False`` gives the manipulation head 6 outputs (fixed-gripper variant, 18 actions).
-    ``max_iterations`` is for the caller's ``runner.learn``; rsl_rl's runner does not read it.
+    ``max_iterations`` is for the caller's ``runner.learn``; rsl_rl's runner does not read it. ``print_model``
+    prints the actor and critic when the algorithm is built; ``tf32`` lets ``TacLocoRunner`` turn on TF32 matmuls
+    on CUDA (faster updates at about 1e-3 relative error in each matmul).
     """
     tactile_groups = ["tactile"] if tactile else []
     obs_groups = {
@@ -51,6 +55,8 @@ def tac_loco_train_cfg(
         "run_name": run_name,
         "logger": logger,
         "check_for_nan": True,
+        "print_model": print_model,
+        "tf32": tf32,
         "obs_groups": obs_groups,
         "actor": {
             "class_name": ACTOR_CLASS,

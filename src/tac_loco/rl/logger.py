@@ -105,10 +105,11 @@ class DeviceLogger(Logger):
         new = [key for key in keys if key not in self._extras_rows]
         for key in new:
             self._extras_rows[key] = len(self._extras_rows)
-        if new:
-            zeros = torch.zeros(len(new), dtype=torch.float64, device=self.device)
-            self._extras_sums = torch.cat((self._extras_sums, zeros))
-            self._extras_counts = torch.cat((self._extras_counts, zeros))
+        if new:  # normal tensors even inside the rollout's inference mode: log() zeroes them outside it
+            with torch.inference_mode(False):
+                zeros = torch.zeros(len(new), dtype=torch.float64, device=self.device)
+                self._extras_sums = torch.cat((self._extras_sums, zeros))
+                self._extras_counts = torch.cat((self._extras_counts, zeros))
         rows = [self._extras_rows[key] for key, size in zip(keys, sizes, strict=True) for _ in range(size)]
         element_keys = [i for i, size in enumerate(sizes) for _ in range(size)]
         counted_keys = [i for i, c in enumerate(counted) if c]
