@@ -7,7 +7,10 @@ Times whole iterations after ``--warmup`` untimed ones (graph capture, allocator
 24 env steps per env, then 5 epochs x 4 mini-batches of the two-stream PPO update. Under ``torchrun`` every rank
 runs ``--num-envs`` envs on its own GPU (``cuda:<local rank>``; on the CPU over gloo) and rank 0 prints the line:
 ``env_steps_per_s`` counts the steps of all ranks over the slowest rank's time; dividing it by ``world_size`` times
-the one-rank figure gives the scaling efficiency.
+the one-rank figure gives the scaling efficiency. ``collect_s`` and ``learn_s`` are rank 0's mean rollout and update
+seconds per timed iteration (as the runner times them: the rollout ends with one wait for the GPU), and
+``gpu_memory_gb`` the peak GPU memory torch allocated on rank 0 (0 on the CPU). The runner has no log directory here,
+so the logger's per-step bookkeeping (a handful of small device ops) is not timed.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ def main(argv: list[str] | None = None) -> dict:
         start = time.perf_counter()
         env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
         train_cfg = tac_loco_train_cfg(
-            tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19, logger="tensorboard"
+            tactile="tactile" in env.get_observations(), gripper=env.num_actions == 19, logger="tensorboard"
         )
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
@@ -52,6 +55,7 @@ def main(argv: list[str] | None = None) -> dict:
         runner.learn(args.iterations)
         _synchronize(device, runner.is_distributed)
         elapsed = time.perf_counter() - start
+    collect_s, learn_s = (sum(times) / len(times) for times in zip(*runner.iteration_times, strict=True))
     steps = ranks.world_size * args.num_envs * train_cfg["num_steps_per_env"] * args.iterations
     result = {
         "benchmark": "train",
@@ -64,6 +68,11 @@ def main(argv: list[str] | None = None) -> dict:
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),
+        "collect_s": round(collect_s, 4),
+        "learn_s": round(learn_s, 4),
+        "gpu_memory_gb": round(torch.cuda.max_memory_allocated(device) / 2**30, 3)
+        if device.startswith("cuda")
+        else 0.0,
     }
     if ranks.rank == 0:
         print(json.dumps(result), flush=True)

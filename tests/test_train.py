@@ -1,6 +1,8 @@
 """train.py on CPU: a short run writes checkpoints and an exported policy; resuming continues bit for bit."""
 
 import json
+import re
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -48,8 +50,8 @@ def test_missing_resume_checkpoint_is_reported(tmp_path):
 
 
 def test_unknown_override_is_rejected():
-    result = subprocess.run([sys.executable, "train.py", "train.max_iteration=2"], capture_output=True, text=True,
-                            cwd=ROOT)  # fmt: skip
+    result = subprocess.run([sys.executable, "train.py", "train.max_iteration=2"], check=False, capture_output=True,
+                            text=True, cwd=ROOT)  # fmt: skip
     assert result.returncode != 0 and "max_iteration" in result.stderr
 
 
@@ -60,7 +62,7 @@ def test_unknown_task_id_names_the_registered_ones():
         make_task_env("TacLoco-Nope-v0", num_envs=1, device="cpu")
 
 
-def test_interval_checkpoints_need_fresh_envs_to_resume(tmp_path):
+def test_interval_checkpoints_need_fresh_envs_to_resume_and_continue_in_a_new_run(tmp_path):
     last = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.save_interval=1",
                               "train.export=false"))  # fmt: skip
     interval, final = last.parent / "model_0.pt", last
@@ -68,16 +70,55 @@ def test_interval_checkpoints_need_fresh_envs_to_resume(tmp_path):
     assert "env_state" in torch.load(final, weights_only=False)["infos"]
     with pytest.raises(ValueError, match="train.fresh_envs=true"):
         train.train(config("train.max_iterations=1", f"train.resume={interval}", "train.export=false"))
-    continued = train.train(config("train.max_iterations=1", f"train.resume={interval}", "train.fresh_envs=true",
-                                   "train.export=false"))  # fmt: skip
-    assert continued == last  # iteration 1 again, from iteration 0's learner state
-    assert torch.load(continued, weights_only=False)["iter"] == 1
+    final_bytes = final.read_bytes()
+    overrides = ("train.max_iterations=1", f"train.resume={interval}", "train.fresh_envs=true", "train.export=false")
+    continued = train.train(config(*overrides))
+    # iteration 1 again, from iteration 0's learner state, in a new run: the old run's model_1.pt stays as it was
+    assert continued == last.parent.with_name(f"{last.parent.name}_resumed_0") / "model_1.pt"
+    assert torch.load(continued, weights_only=False)["iter"] == 1 and final.read_bytes() == final_bytes
+    assert f"resumed_from: {interval}" in (continued.parent / "config.yaml").read_text()
 
 
-def test_time_budget_stops_after_one_iteration_with_a_final_checkpoint(tmp_path):
-    stopped = train.train(config("train.max_iterations=50", "train.max_minutes=0", f"train.log_dir={tmp_path}",
-                                 "train.export=false"))  # fmt: skip
+def test_ctrl_c_stops_with_a_checkpoint_that_resumes_in_place(tmp_path):
+    """SIGINT mid-run: the iteration in progress finishes, the final checkpoint (env state included) is written, the
+    resume command is printed and the exit status is 130; that command's checkpoint continues the run in place."""
+    overrides = ["sim.device=cpu", "env.num_envs=2", "train.max_iterations=1000", f"train.log_dir={tmp_path}"]
+    command = [sys.executable, "train.py", *overrides, "train.run_name=stopped"]
+    process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    output = []
+    for line in process.stdout:
+        output.append(line)
+        if "Learning iteration 0/1000" in line:
+            break
+    process.send_signal(signal.SIGINT)
+    output.append(process.communicate(timeout=300)[0])
+    printed = "".join(output)
+    assert process.returncode == 130, printed
+    checkpoint = Path(re.search(r"resume: +python train.py .*train\.resume=(\S+)", printed)[1])
+    assert "SIGINT received" in printed and f"last checkpoint: {checkpoint} (env state included" in printed
+    assert "env_state" in torch.load(checkpoint, weights_only=False)["infos"]
+    iteration = int(checkpoint.stem.removeprefix("model_"))
+    resume = (f"train.resume={checkpoint}", "train.max_iterations=1", "train.export=false")
+    resumed = train.train(config("env.num_envs=2", *resume))
+    assert resumed == checkpoint.parent / f"model_{iteration + 1}.pt"
+
+
+def test_a_checkpoint_of_another_task_is_refused_naming_both(tmp_path):
+    checkpoint = tmp_path / "model_0.pt"
+    infos = {"config": {"task": {"id": "TacLoco-Other-v0"}}}
+    torch.save({"actor_state_dict": {}, "iter": 0, "infos": infos}, checkpoint)
+    for fresh_envs in ("false", "true"):
+        with pytest.raises(ValueError, match="trained on task 'TacLoco-Other-v0', this run is task 'TacLoco-Go2"):
+            train.train(config(f"train.resume={checkpoint}", f"train.fresh_envs={fresh_envs}"))
+
+
+def test_time_budget_stops_after_one_iteration_with_a_final_checkpoint(tmp_path, capsys):
+    budget = ("train.max_iterations=50", "train.max_minutes=0.0001", f"train.log_dir={tmp_path}", "train.export=false")
+    stopped = train.train(config(*budget))
     assert stopped.name == "model_0.pt" and stopped.is_file()
+    out = capsys.readouterr().out
+    assert "stopped on the time budget (train.max_minutes=0.0001) after iteration 0" in out
+    assert f"train.resume={stopped} train.max_iterations=49" in out and "Actor Model" not in out
     assert "env_state" in torch.load(stopped, weights_only=False)["infos"]
 
 

@@ -21,7 +21,20 @@ from tensordict import TensorDict
 
 Policy = Callable[[TensorDict], torch.Tensor]
 
-WARP_ARRAY_DTYPES = "bool int8 int16 int32 int64 uint8 uint16 uint32 uint64 float16 float32 float64".split()
+WARP_ARRAY_DTYPES = (
+    "bool",
+    "int8",
+    "int16",
+    "int32",
+    "int64",
+    "uint8",
+    "uint16",
+    "uint32",
+    "uint64",
+    "float16",
+    "float32",
+    "float64",
+)
 CHECKPOINT_SAFE_GLOBALS: list[Any] = [
     np._core.multiarray._reconstruct,
     np.ndarray,

@@ -1,6 +1,7 @@
 """Export the deployable policy (history path, normalisation inside) as TorchScript, ONNX and a JSON I/O spec.
 
-The exported model takes one flat float32 vector per control step, [actor groups | tactile groups | history
+Every file is written atomically (a temporary file beside it, then renamed), so a crash mid-export leaves the
+previous export whole. The exported model takes one flat float32 vector per control step, [actor groups | tactile groups | history
 groups] in that order, and returns the raw actions; a 50 Hz controller turns them into joint targets as
 ``target = default_pose + scale * action`` in the joint order of the spec.
 
@@ -21,6 +22,7 @@ from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.rl.models import DeployPolicy, TacLocoActor
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, TAXEL_GRID, TAXEL_PITCH
+from tac_loco.utils.atomic import atomic_path, atomic_write_text
 
 CONTROL_HZ = 50
 TERM_PROCESSING = (
@@ -165,19 +167,10 @@ def export_policy(
     out.mkdir(parents=True, exist_ok=True)
     model = DeployPolicy(actor).to("cpu").eval()
     paths = {"torchscript": out / "policy.pt", "onnx": out / "policy.onnx", "spec": out / "policy.json"}
-    torch.jit.script(model).save(str(paths["torchscript"]))
-    torch.onnx.export(
-        model,
-        model.get_dummy_inputs(),
-        str(paths["onnx"]),
-        input_names=model.input_names,
-        output_names=model.output_names,
-        opset_version=18,
-        dynamic_shapes=({0: torch.export.Dim("batch", min=1)},),
-        dynamo=True,
-        external_data=False,
-        verbose=False,
-    )
+    with atomic_path(paths["torchscript"]) as temporary:
+        torch.jit.script(model).save(str(temporary))
+    with atomic_path(paths["onnx"]) as temporary:
+        _export_onnx(model, temporary)
     spec = {
         "control_hz": CONTROL_HZ,
         "input": {
@@ -197,8 +190,24 @@ def export_policy(
             "heads": {"legs": actor.head_outputs[0], "arm_gripper": actor.head_outputs[1]},
         },
     }
-    paths["spec"].write_text(json.dumps(spec, indent=2))
+    atomic_write_text(paths["spec"], json.dumps(spec, indent=2))
     return paths
+
+
+def _export_onnx(model: DeployPolicy, path: Path) -> None:
+    """ONNX opset 18 with a dynamic batch, weights inside the one file."""
+    torch.onnx.export(
+        model,
+        model.get_dummy_inputs(),
+        str(path),
+        input_names=model.input_names,
+        output_names=model.output_names,
+        opset_version=18,
+        dynamic_shapes=({0: torch.export.Dim("batch", min=1)},),
+        dynamo=True,
+        external_data=False,
+        verbose=False,
+    )
 
 
 def tactile_spec(env) -> dict[str, Any] | None:

@@ -55,9 +55,12 @@ class TacLocoRunner(OnPolicyRunner):
         self._learning_until: int | None = None
         """The last iteration of the ``learn`` call in progress; None outside one (every save is then final)."""
         self.stopped_by: str | None = None
-        """Why the last ``learn`` ended early: "time budget", "SIGINT" or "SIGTERM"; None when it ran through."""
+        """Why the last ``learn`` ended early: "time budget", "SIGINT", "SIGTERM" or "another rank" (whose stop
+        every rank follows); None when it ran through."""
         self.last_checkpoint: str | None = None
         """The path of the last checkpoint written (on rank 0; None elsewhere or before any save)."""
+        self.iteration_times: list[tuple[float, float]] = []
+        """(collection, learning) seconds of each iteration of the last ``learn`` call."""
 
     def learn(
         self, num_learning_iterations: int, init_at_random_ep_len: bool = False, max_seconds: float | None = None
@@ -84,6 +87,7 @@ class TacLocoRunner(OnPolicyRunner):
         total_it = start_it + num_learning_iterations
         self._learning_until = total_it - 1
         self.stopped_by = None
+        self.iteration_times = []
         deadline = None if max_seconds is None else time.monotonic() + max_seconds
         check_for_nan = self.cfg.get("check_for_nan", True)
         try:
@@ -113,6 +117,7 @@ class TacLocoRunner(OnPolicyRunner):
                     stop = time.time()
                     learn_time = stop - start
                     self.current_learning_iteration = it
+                    self.iteration_times.append((collect_time, learn_time))
                     self.logger.log(
                         it=it,
                         start_it=start_it,
@@ -126,7 +131,7 @@ class TacLocoRunner(OnPolicyRunner):
                     )
                     budget_spent = deadline is not None and time.monotonic() >= deadline
                     if self._all_ranks_agree(budget_spent or bool(signals)):
-                        self.stopped_by = signals[0] if signals else "time budget"
+                        self.stopped_by = signals[0] if signals else "time budget" if budget_spent else "another rank"
                         break
                     if self.logger.writer is not None and it % self.cfg["save_interval"] == 0:
                         self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
