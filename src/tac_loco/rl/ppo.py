@@ -320,8 +320,8 @@ def _fused_optimizer(name: str, params, learning_rate: torch.Tensor) -> torch.op
 
 
 def _keep_learning_rate(optimizer: torch.optim.Optimizer, learning_rate: torch.Tensor) -> None:
-    """``load_state_dict`` replaces the param groups' learning-rate tensors; point them back at the live one (whose
-    value the checkpoint's ``infos["learning_rate"]`` restores, as rsl_rl overwrites the optimizer's at each step)."""
+    """``load_state_dict`` replaces the param groups' learning-rate tensors by the loaded ones; ``PPO.load`` has
+    copied the loaded value into the live tensor (the ``learning_rate`` setter), so point the groups back at it."""
     for group in optimizer.param_groups:
         group["lr"] = learning_rate
 
