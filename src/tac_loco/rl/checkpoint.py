@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -55,7 +56,8 @@ def load_checkpoint(path: str | os.PathLike[str], key: str = "checkpoint", map_l
     if not Path(path).is_file():
         raise FileNotFoundError(f"{where} does not exist")
     try:
-        with torch.serialization.safe_globals(CHECKPOINT_SAFE_GLOBALS):
+        with torch.serialization.safe_globals(CHECKPOINT_SAFE_GLOBALS), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*looks like a TorchScript archive")  # reported below
             loaded = torch.load(path, map_location=map_location, weights_only=True)
     except RuntimeError as error:
         if "TorchScript" in str(error):
