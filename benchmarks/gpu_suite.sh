@@ -34,23 +34,19 @@ before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .
 }
 
 case "${1:-}" in
-  bench)  # before/after at 4096 envs in one process each, the physics profile, 8192/16384, then option sweeps
+  bench)  # env and train at 4096 (this code, then the code in .before/), the physics profile, 16384 and 8192
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$OUT/log.txt"
-    [ -d .before/src ] && before before_env_4096 420 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
-    step env_4096 150 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
-    step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
-    [ -d .before/src ] && before before_train_4096 150 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
-    step profile_4096 100 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
+    step env_4096 330 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
+    step train_4096 120 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
+    [ -d .before/src ] && before before_env_4096 100 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
+    [ -d .before/src ] && before before_train_4096 100 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
+    step profile_4096 80 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     for n in 16384 8192; do
-      step "env_$n" 120 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
-      step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
+      step "env_$n" 90 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
+      step "train_$n" 100 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
     done
-    physics_sweep baseline
     physics_sweep broadphase_sap_tile --mjw-option broadphase=1
     physics_sweep tolerance_1e-4 --solver-option tolerance=1e-4
-    physics_sweep ls_tolerance_0.1 --solver-option ls_tolerance=0.1
-    physics_sweep ccd_iterations_10 --solver-option ccd_iterations=10
-    physics_sweep contact_gap_0.002 --physics contact_gap=0.002
     ;;
   *)
     echo "usage: bash benchmarks/gpu_suite.sh bench" >&2; exit 2 ;;
