@@ -90,7 +90,7 @@ class TwoStreamPPO(PPO):
         self.optimizer = _fused_optimizer(
             ppo_kwargs.get("optimizer", "adam"),
             chain(self.actor.parameters(), self.critic.parameters()),
-            self._learning_rate,
+            self._optimizer_learning_rate,
         )
         if self.rnd or self.symmetry or self.use_mixed_precision:
             raise ValueError("TwoStreamPPO supports neither RND, symmetry augmentation nor mixed precision")
@@ -100,7 +100,7 @@ class TwoStreamPPO(PPO):
         self.beta_start, self.beta_end, self.beta_steps = beta_start, beta_end, beta_steps
         self.adaptation_interval = adaptation_interval
         self.roa_coef_schedule = tuple(roa_coef_schedule)
-        self._history_learning_rate = self._learning_rate.clone()
+        self._history_learning_rate = self._optimizer_learning_rate.clone()
         """The history encoder's Adam keeps the initial learning rate (DWBC's adaptation step)."""
         self.history_optimizer = _fused_optimizer(
             "adam", self._raw_actor.history_encoder.parameters(), self._history_learning_rate
@@ -115,10 +115,14 @@ class TwoStreamPPO(PPO):
 
     @learning_rate.setter
     def learning_rate(self, value: float) -> None:
+        """The schedule's value lives in a float64 tensor (rsl_rl's rule on a Python float, without the host); the
+        fused optimizers read a float32 copy, since CUDA's fused kernels take a float32 learning-rate tensor."""
         if not hasattr(self, "_learning_rate"):
             self._learning_rate = torch.tensor(float(value), dtype=torch.float64, device=self.device)
+            self._optimizer_learning_rate = self._learning_rate.to(torch.float32)
         else:
             self._learning_rate.fill_(float(value))
+            self._optimizer_learning_rate.copy_(self._learning_rate)
 
     @property
     def beta(self) -> float:
@@ -266,6 +270,7 @@ class TwoStreamPPO(PPO):
             lr.copy_(torch.where(kl_mean > self.desired_kl * 2.0, lowered, torch.where(low_kl, raised, lr)))
             if self.is_multi_gpu:
                 torch.distributed.broadcast(lr, src=0)
+            self._optimizer_learning_rate.copy_(lr)
         return kl_mean
 
     def eval_mode(self) -> None:
@@ -284,7 +289,7 @@ class TwoStreamPPO(PPO):
         load_iteration = super().load(loaded_dict, load_cfg, strict)
         if load_cfg is None or load_cfg.get("optimizer"):
             self.history_optimizer.load_state_dict(loaded_dict["history_optimizer_state_dict"])
-            _keep_learning_rate(self.optimizer, self._learning_rate)
+            _keep_learning_rate(self.optimizer, self._optimizer_learning_rate)
             _keep_learning_rate(self.history_optimizer, self._history_learning_rate)
         if load_iteration:
             self.num_updates = loaded_dict["num_updates"]
@@ -311,8 +316,8 @@ class TwoStreamPPO(PPO):
 
 
 def _fused_optimizer(name: str, params, learning_rate: torch.Tensor) -> torch.optim.Optimizer:
-    """rsl_rl's optimizer ``name`` in its fused form, reading the learning rate from the tensor ``learning_rate``
-    (which the adaptive schedule updates in place)."""
+    """rsl_rl's optimizer ``name`` in its fused form, reading the learning rate from the float32 tensor
+    ``learning_rate`` (which the adaptive schedule updates in place)."""
     optimizer_class = resolve_optimizer(name)
     if "fused" not in inspect.signature(optimizer_class).parameters:
         raise ValueError(f"algorithm.optimizer={name!r} has no fused form; allowed: adam, adamw, sgd")
