@@ -36,14 +36,14 @@ before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .
 case "${1:-}" in
   bench)  # env and train at 4096 (this code, then the code in .before/), the physics profile, 16384 and 8192
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$OUT/log.txt"
-    step env_4096 330 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
-    step train_4096 120 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
-    [ -d .before/src ] && before before_env_4096 100 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
-    [ -d .before/src ] && before before_train_4096 100 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
-    step profile_4096 80 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
+    step env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
+    step train_4096 90 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
+    [ -d .before/src ] && before before_env_4096 80 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 150
+    [ -d .before/src ] && before before_train_4096 80 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
+    step profile_4096 60 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     for n in 16384 8192; do
-      step "env_$n" 90 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
-      step "train_$n" 100 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
+      step "env_$n" 70 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
+      step "train_$n" 80 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
     done
     physics_sweep broadphase_sap_tile --mjw-option broadphase=1
     physics_sweep tolerance_1e-4 --solver-option tolerance=1e-4
