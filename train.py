@@ -26,7 +26,7 @@ CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
 
 def train(cfg: DictConfig) -> Path:
     """Run the configured training; returns the last checkpoint's path."""
-    from tac_loco.rl import tac_loco_train_cfg
+    from tac_loco.envs.registry import rl_cfg
     from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
 
@@ -41,15 +41,8 @@ def train(cfg: DictConfig) -> Path:
 
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     variant = cfg.task.name
-    train_cfg = tac_loco_train_cfg(
-        tactile="tactile" in env.get_observations().keys(),
-        gripper=env.num_actions == 19,
-        max_iterations=iterations,
-        save_interval=cfg.train.save_interval,
-        experiment_name=variant,
-        run_name=cfg.train.run_name,
-        logger=cfg.train.logger,
-    )
+    train_cfg = rl_cfg(cfg.task.id)(env, max_iterations=iterations, save_interval=cfg.train.save_interval,
+                                    experiment_name=variant, run_name=cfg.train.run_name, logger=cfg.train.logger)
     train_cfg["seed"] = cfg.seed
     run_name = cfg.train.run_name or time.strftime("%Y%m%d-%H%M%S")
     run_dir = resume.parent if resume else Path(cfg.train.log_dir) / variant / run_name

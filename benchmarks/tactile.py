@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> dict:
     obj = torch.tensor([0, 0, 0, 0, 0, 0, 1.0]).repeat(n, 1)
     obj[:, :3] += 2e-4 * torch.randn(n, 3, generator=gen)
     params = {"cylinder": [RADIUS, HALF_HEIGHT, 0, 0], "sphere": [RADIUS, 0, 0, 0],
-              "box": [0.02, RADIUS, 0.02, 0], "mesh": [1, 1, 1, 0]}[args.shape]  # fmt: skip
+              "box": [0.02, RADIUS, 0.02, 0], "mesh": [1, 1, 1, 0]}[args.shape]
     mesh = None
     if args.shape == "mesh":
         m = trimesh.creation.cylinder(radius=RADIUS, height=2 * HALF_HEIGHT, sections=128)

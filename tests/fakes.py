@@ -30,6 +30,7 @@ from tac_loco.robots.go2_wx250s import (
     NOMINAL_TRUNK_HEIGHT,
     RobotCfg,
 )
+from tac_loco.utils.names import columns_of
 
 BODY_NAMES = ["base", "fingers_link", "FL_calf", "FR_calf", "RL_calf", "RR_calf"]
 
@@ -50,6 +51,16 @@ class FakeData:
     foot_contact_force: torch.Tensor
 
 
+class FakeContactSensor:
+    """The contact sensor's interface over the fake's pad and foot force tensors, which tests write directly."""
+
+    def __init__(self, data: FakeData) -> None:
+        self._groups = {"pads": data.pad_contact_force, "feet": data.foot_contact_force}
+
+    def group(self, name: str) -> torch.Tensor:
+        return self._groups[name]
+
+
 class FakeSimulation:
     physics_dt = 0.005
     decimation = 4
@@ -58,6 +69,7 @@ class FakeSimulation:
     def __init__(self, num_envs: int = 4, device: str = "cpu") -> None:
         self.num_envs = num_envs
         self.device = device
+        self.joint_names = ACTUATED_JOINTS
         self.body_names = list(BODY_NAMES)
         self.default_joint_pos = torch.tensor(RobotCfg().default_pose(), device=device)
         self.joint_limits = torch.stack((self.default_joint_pos - 1.0, self.default_joint_pos + 1.0), dim=1)
@@ -67,12 +79,19 @@ class FakeSimulation:
             joint_pos=zeros(j), joint_vel=zeros(j), joint_torque=zeros(j), joint_target=zeros(j),
             root_pose=zeros(7), root_vel=zeros(6), body_pose=zeros(b, 7), body_vel=zeros(b, 6),
             object_pose=zeros(7), object_vel=zeros(6), pad_contact_force=zeros(2, 3), foot_contact_force=zeros(4, 3),
-        )  # fmt: skip
+        )
+        self.sensors = {"contact_forces": FakeContactSensor(self.data)}
         self.step_count = 0
         self.reset_calls: list[torch.Tensor] = []
         self.setter_calls: list[tuple[str, torch.Tensor, str, torch.Tensor]] = []
         self.reset_masked(torch.ones(n, dtype=torch.bool, device=device))
         self.reset_calls.clear()
+
+    def joint_index(self, joint_names: tuple[str, ...] | None = None) -> slice | torch.Tensor:
+        return slice(None) if joint_names is None else columns_of(joint_names, self.joint_names, self.device)
+
+    def sensor(self, name: str) -> FakeContactSensor:
+        return self.sensors[name]
 
     def step(self) -> None:
         data = self.data

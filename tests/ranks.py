@@ -20,7 +20,7 @@ def _free_port() -> int:
 
 def _rank_main(rank: int, world_size: int, port: int, fn: Callable[..., object], out_dir: Path, args: tuple) -> None:
     os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port), WORLD_SIZE=str(world_size), RANK=str(rank),
-                      LOCAL_RANK=str(rank))  # fmt: skip
+                      LOCAL_RANK=str(rank))
     torch.set_num_threads(1)
     try:
         torch.save(fn(rank, *args), out_dir / f"rank{rank}.pt")

@@ -20,22 +20,22 @@ BODY_MASS = [6.9, 0.04, 0.24, 0.24, 0.24, 0.24]
 
 
 class FakeTacLocoSimulation(FakeSimulation):
-    """Tactile frames default to the identity at the origin; tests overwrite ``site_pose`` and ``tactile_forces``."""
+    """Tactile frames default to the identity at the origin; tests overwrite ``site_poses`` and ``tactile_forces``."""
 
     def __init__(self, num_envs: int = 4) -> None:
         super().__init__(num_envs)
         self.trunk_body = BODY_NAMES.index("base")
         self.ee_body = BODY_NAMES.index("fingers_link")
         self.model = SimpleNamespace(body_mass=wp.array(BODY_MASS * num_envs, dtype=float, device="cpu"))
-        self.site_pose = torch.zeros(num_envs, 2, 7)
-        self.site_pose[..., 6] = 1.0
+        self.site_poses = torch.zeros(num_envs, 2, 7)
+        self.site_poses[..., 6] = 1.0
         self.tactile_forces = torch.rand(num_envs, 768)
-        self.tactile = SimpleNamespace(sensor=SimpleNamespace(normalized=lambda: self.tactile_forces))
+        self.sensors["tactile"] = SimpleNamespace(normalized=lambda: self.tactile_forces)
         self.data.body_pose[..., 6] = 1.0
         self.data.object_pose[:, 6] = 1.0
 
-    def tactile_site_pose(self) -> torch.Tensor:
-        return self.site_pose
+    def site_pose(self, sites: tuple[str, ...]) -> torch.Tensor:
+        return self.site_poses
 
 
 class HeldCommand(CommandTerm):

@@ -25,7 +25,7 @@ def load(name: str):
         ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
          {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs"}),
     ],
-)  # fmt: skip
+)
 def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     result = load(name).main(argv)
     printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]

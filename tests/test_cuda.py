@@ -4,7 +4,8 @@ import pytest
 import torch
 import warp as wp
 
-from tac_loco.sim import SceneCfg, Simulation
+from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.sim import Simulation
 
 pytestmark = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
 

@@ -110,7 +110,7 @@ def test_uniform_velocity_command_in_range_and_observed():
 @pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
 def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch, host_checks):
     env = build({"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.1, 0.2))},
-                episode_length_s=10.0)  # fmt: skip
+                episode_length_s=10.0)
     env.host_checks = host_checks
     manager = env.command_manager
     checks = []

@@ -7,8 +7,9 @@ Each test would fail with a broken parameter: e.g. leg stiffness 10 lets the tru
 import pytest
 import torch
 
+from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NOMINAL_TRUNK_HEIGHT
-from tac_loco.sim import SceneCfg, Simulation
+from tac_loco.sim import Simulation
 from tac_loco.utils.math import frame_relative_position, quat_apply, quat_apply_inverse
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
@@ -28,13 +29,13 @@ def object_in_gripper(sim: Simulation) -> torch.Tensor:
 def pad_normal_force(sim: Simulation) -> torch.Tensor:
     """(N,) mean over the two pads of the squeeze force along the gripper's closing axis."""
     ee_quat = sim.data.body_pose[:, sim.ee_body, 3:7]
-    local = quat_apply_inverse(ee_quat[:, None].expand(-1, 2, -1), sim.data.pad_contact_force)
+    local = quat_apply_inverse(ee_quat[:, None].expand(-1, 2, -1), sim.sensor("contact_forces").group("pads"))
     return 0.5 * (local[:, 0, 1] - local[:, 1, 1])
 
 
 def pad_friction(sim: Simulation) -> float:
     model = sim.solver.mj_model
-    return float(model.geom_friction[int(sim._slot_of_geom.numpy().tolist().index(0)), 0])
+    return float(model.geom_friction[sim.sensor("contact_forces").slot_of_geom.numpy().tolist().index(0), 0])
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +78,7 @@ def test_pull_beyond_friction_limit_slips_and_below_holds_and_opening_releases(s
     assert moved[1] > 0.05, f"hard pull moved the object only {moved[1]:.4f} m"
     assert moved[2] > 0.05, f"opening the gripper moved the object only {moved[2]:.4f} m"
     assert moved[3] < 0.005
-    released = sim.data.pad_contact_force.norm(dim=-1).sum(dim=1)
+    released = sim.sensor("contact_forces").group("pads").norm(dim=-1).sum(dim=1)
     assert released[1] < 1e-6 and released[2] < 1e-6
 
 

@@ -1,10 +1,14 @@
 """The robot description: joint order, MJCF validity in MuJoCo and Newton, and clear errors for bad inputs."""
 
+import dataclasses
+
 import mujoco
 import pytest
 
 from tac_loco.robots import go2_wx250s
-from tac_loco.sim import ObjectCfg, SceneCfg
+from tac_loco.robots.entities import go2_wx250s_articulation
+from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.sim import ObjectCfg
 from tac_loco.sim.scene import build_model, build_robot_builder
 
 
@@ -55,7 +59,7 @@ def test_unknown_device_names_available_devices():
 
 def test_missing_asset_is_reported_with_path(tmp_path):
     with pytest.raises(FileNotFoundError, match="robot MJCF not found"):
-        build_model(SceneCfg(mjcf_path=tmp_path / "nope.xml"))
+        build_model(SceneCfg(robot=dataclasses.replace(go2_wx250s_articulation(), mjcf_path=tmp_path / "nope.xml")))
 
 
 def test_default_pose_must_name_every_joint():

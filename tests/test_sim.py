@@ -5,8 +5,10 @@ import torch
 import warp as wp
 
 from tac_loco.robots import go2_wx250s
+from tac_loco.robots.entities import GO2_WX250S_CONTACT_SLOTS as CONTACT_SLOTS
+from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NUM_ACTUATED
-from tac_loco.sim import CONTACT_SLOTS, PhysicsCfg, SceneCfg, Simulation
+from tac_loco.sim import PhysicsCfg, Simulation
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
 
@@ -21,8 +23,9 @@ def test_views_have_documented_shapes(sim):
     assert d.joint_pos.shape == d.joint_vel.shape == d.joint_torque.shape == d.joint_target.shape == (3, NUM_ACTUATED)
     assert d.root_pose.shape == (3, 7) and d.root_vel.shape == (3, 6)
     assert d.body_pose.shape == (3, len(sim.body_names), 7) and sim.body_names[-1] == "object"
-    assert d.contact_force.shape == (3, len(CONTACT_SLOTS), 3)
-    assert d.pad_contact_force.shape == (3, 2, 3) and d.foot_contact_force.shape == (3, 4, 3)
+    contacts = sim.sensor("contact_forces")
+    assert contacts.data.shape == (3, len(CONTACT_SLOTS), 3) and contacts.slot_names == CONTACT_SLOTS
+    assert contacts.group("pads").shape == (3, 2, 3) and contacts.group("feet").shape == (3, 4, 3)
     assert sim.joint_limits.shape == (NUM_ACTUATED, 2)
 
 
@@ -87,9 +90,10 @@ def test_feet_carry_the_robot_weight(sim):
     for _ in range(50):
         sim.step()
     weight = float(sim.model.body_mass.numpy()[: len(sim.body_names)].sum()) * 9.81
-    vertical = sim.data.foot_contact_force[..., 2].sum(dim=1)
+    contacts = sim.sensor("contact_forces")
+    vertical = contacts.group("feet")[..., 2].sum(dim=1)
     assert torch.allclose(vertical, torch.full((3,), weight), rtol=0.1)
-    assert (sim.data.contact_force[:, CONTACT_SLOTS.index("trunk")].abs() < 1e-6).all()
+    assert (contacts.data[:, contacts.slot("trunk")].abs() < 1e-6).all()
     wp.synchronize()
 
 
@@ -99,7 +103,8 @@ def test_randomisation_setters_write_per_env_model_values(sim):
     sim.set_body_mass_offset(ids, "base", torch.tensor([1.5, -0.5]))
     sim.set_pd_gain_scale(ids, "arm", torch.tensor([0.8, 1.2]))
     sim.apply_model_changes()
-    mu = sim.solver.mjw_model.geom_friction.numpy()[:, int(sim._slot_of_geom.numpy().tolist().index(0)), 0]
+    left_pad = sim.sensor("contact_forces").slot_of_geom.numpy().tolist().index(0)
+    mu = sim.solver.mjw_model.geom_friction.numpy()[:, left_pad, 0]
     assert mu == pytest.approx([0.4, 0.8, 1.1])
     masses = sim.model.body_mass.numpy().reshape(3, -1)[:, sim.trunk_body]
     assert masses == pytest.approx([6.921 + 1.5, 6.921, 6.921 - 0.5], abs=1e-4)

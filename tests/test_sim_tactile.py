@@ -3,8 +3,9 @@
 import pytest
 import torch
 
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
-from tac_loco.sim import ObjectCfg, SceneCfg, Simulation
+from tac_loco.sim import ObjectCfg, Simulation
 from tac_loco.sim.objects import DEFAULT_SIZES
 from tac_loco.tactile import TactileSensorCfg
 
@@ -18,24 +19,24 @@ def settle(sim: Simulation, steps: int = 25) -> None:
 
 @pytest.mark.parametrize("shape", ["cylinder", "sphere", "mesh"])
 def test_grasp_maps_are_nonzero_symmetric_and_grow_with_squeeze(shape):
-    sim = Simulation(SceneCfg(num_envs=2, object=ObjectCfg(shape=shape, size=DEFAULT_SIZES[shape])))
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=2, object=ObjectCfg(shape=shape, size=DEFAULT_SIZES[shape])))
     settle(sim)
-    forces = sim.tactile.sensor.forces
+    forces = sim.sensor("tactile").data
     per_pad = forces.sum(dim=(2, 3))
     assert (per_pad > 0).all(), per_pad
     assert ((per_pad[:, 0] - per_pad[:, 1]).abs() / per_pad.mean(dim=1) < 0.25).all(), per_pad
     sim.data.joint_target[:, GRIPPER] -= 0.002
     settle(sim)
     assert (forces.sum(dim=(1, 2, 3)) > 1.2 * per_pad.sum(dim=1)).all()
-    obs = sim.tactile.sensor.normalized()
+    obs = sim.sensor("tactile").normalized()
     assert obs.shape == (2, 768) and obs.max() == pytest.approx(1.0)
 
 
 def test_tactile_reset_and_randomisation_reach_the_pad_contacts():
-    sim = Simulation(SceneCfg(num_envs=2))
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=2))
     settle(sim, 5)
     sim.reset_envs(torch.tensor([1]))
-    assert sim.tactile.sensor.forces[1].abs().sum() == 0.0
+    assert sim.sensor("tactile").data[1].abs().sum() == 0.0
     sim.tactile.sensor.cfg.stiffness_range = (5.0, 5.0)
     sim.randomize_tactile(torch.tensor([0]))
     timeconst = sim.model.mujoco.solref.numpy()[sim.tactile._pad_shapes.numpy()][..., 0]
@@ -45,12 +46,12 @@ def test_tactile_reset_and_randomisation_reach_the_pad_contacts():
 
 def test_update_period_must_divide_the_control_step():
     with pytest.raises(ValueError, match="must divide the control step"):
-        Simulation(SceneCfg(num_envs=1, tactile=TactileSensorCfg(update_period=0.015)))
+        Simulation(go2_wx250s_scene_cfg(num_envs=1, tactile_cfg=TactileSensorCfg(update_period=0.015)))
 
 
 def test_scene_without_tactile_has_no_sensor():
-    sim = Simulation(SceneCfg(num_envs=1, tactile=None))
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=1, tactile=False))
     settle(sim, 2)
-    assert sim.tactile is None
+    assert sim.tactile is None and "tactile" not in sim.sensors
     with pytest.raises(RuntimeError, match="no tactile sensor"):
         sim.randomize_tactile(torch.tensor([0]))

@@ -25,7 +25,7 @@ def launch(position, velocity, stiffness, damping, threshold, anchor, released=0
                 wp.array([threshold], dtype=float), arrays["anchor"], arrays["needs"], arrays["released"]],
         outputs=[arrays["force"], arrays["wrench"]],
         device="cpu",
-    )  # fmt: skip
+    )
     wrench = arrays["wrench"].numpy()[0]
     assert np.allclose(wrench[:3], arrays["force"].numpy()[0]) and np.allclose(wrench[3:], 0.0)
     return arrays["force"].numpy()[0], int(arrays["released"].numpy()[0]), arrays["anchor"].numpy()[0]

@@ -109,7 +109,7 @@ def test_object_relative_state_in_the_ee_frame(env):
 def test_grasp_forces_are_normal_then_shear_of_the_force_on_the_object(env):
     sim = env.sim
     roll_180 = torch.tensor([1.0, 0.0, 0.0, 0.0])  # the right pad's frame faces -z of the world
-    sim.site_pose[:, 1, 3:7] = roll_180
+    sim.site_poses[:, 1, 3:7] = roll_180
     sim.data.pad_contact_force[:, 0] = torch.tensor([0.5, 0.2, -10.0])  # squeezed by the object, pushed along +x
     sim.data.pad_contact_force[:, 1] = torch.tensor([0.0, 0.3, 8.0])
     forces = observations.grasp_forces(env)

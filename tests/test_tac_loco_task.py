@@ -42,7 +42,7 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
     task = TacLocoTaskCfg(
         num_envs=4, trajectory_duration=(3.0, 3.0), pull_threshold=(100.0, 100.0),
         gripper_static_friction=(0.8, 0.8), gripper_dynamic_friction=(0.8, 0.8),
-    )  # fmt: skip
+    )
     env = ManagerBasedRlEnv(tac_loco_env_cfg(task))
     env.get_observations()
     force = pull(env)

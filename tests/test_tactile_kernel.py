@@ -203,7 +203,7 @@ def test_mesh_grid_matches_the_mesh_query(name):
     points[0] = hi + 2 * cfg.mesh_padding  # outside the grid's box
     grid_sdf, mesh_sdf = wp.zeros(len(points), dtype=wp.vec4), wp.zeros(len(points), dtype=wp.vec4)
     wp.launch(_grid_vs_mesh_query, len(points), [mesh.id, grids, samples, wp.array(points, dtype=wp.vec3)],
-              outputs=[grid_sdf, mesh_sdf])  # fmt: skip
+              outputs=[grid_sdf, mesh_sdf])
     grid_sdf, mesh_sdf = grid_sdf.numpy(), mesh_sdf.numpy()
     assert grid_sdf[0, 0] > 1.0
     band = np.abs(mesh_sdf[:, 0]) < 3e-3

@@ -4,5 +4,6 @@ from pathlib import Path
 
 __version__ = "0.1.0"
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-"""The checkout root; robot assets live under ``REPO_ROOT / "robots"``."""
+ASSETS_DIR = Path(__file__).parent / "assets"
+"""The robot MJCF files, shipped inside the package: in a checkout a link to the top-level ``robots/`` folder, in an
+installed package a copy of its MJCF files."""

@@ -32,7 +32,7 @@ class Ranks(NamedTuple):
 def torchrun_ranks() -> Ranks:
     """Read from the variables ``torchrun`` sets; a rank outside the world is an error, not a silent default."""
     ranks = Ranks(*(int(os.environ.get(name, default)) for name, default in
-                    (("RANK", "0"), ("LOCAL_RANK", "0"), ("WORLD_SIZE", "1"))))  # fmt: skip
+                    (("RANK", "0"), ("LOCAL_RANK", "0"), ("WORLD_SIZE", "1"))))
     if not (0 <= ranks.rank < ranks.world_size and 0 <= ranks.local_rank < ranks.world_size):
         raise ValueError(
             f"RANK={ranks.rank} and LOCAL_RANK={ranks.local_rank} must lie in [0, WORLD_SIZE={ranks.world_size})"

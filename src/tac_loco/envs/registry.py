@@ -1,4 +1,5 @@
-"""Task ids: ``register_task`` puts a config factory under a gymnasium id so ``gymnasium.make`` builds the env."""
+"""Task ids: ``register_task`` puts an env config factory (and the task's learner config factory) under a gymnasium
+id, so ``gymnasium.make`` builds the env and ``rl_cfg`` gives the trainer's config (mjlab's ``rl_cfg_entry_point``)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,17 @@ import gymnasium
 from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 
+RlCfgFactory = Callable[..., dict[str, Any]]
+"""``factory(env, *, max_iterations, save_interval, experiment_name, run_name, logger) -> dict``: an rsl_rl
+``OnPolicyRunner`` train config for the built env (it may read the env's observation groups and action terms)."""
+_RL_CFG_FACTORIES: dict[str, RlCfgFactory] = {}
 
-def register_task(task_id: str, env_cfg_factory: Callable[[], ManagerBasedRlEnvCfg]) -> None:
-    """Register ``task_id``; ``gymnasium.make(task_id, num_envs=..., device=..., sim=...)`` then builds the env.
+
+def register_task(
+    task_id: str, env_cfg_factory: Callable[[], ManagerBasedRlEnvCfg], rl_cfg_factory: RlCfgFactory | None = None
+) -> None:
+    """Register ``task_id``; ``gymnasium.make(task_id, num_envs=..., device=..., sim=...)`` then builds the env and
+    ``rl_cfg(task_id)`` returns ``rl_cfg_factory``.
 
     gymnasium's checker and order-enforcing wrappers are off: they assume gymnasium's step signature, while this
     env follows rsl_rl's and is used unwrapped.
@@ -25,6 +34,15 @@ def register_task(task_id: str, env_cfg_factory: Callable[[], ManagerBasedRlEnvC
         disable_env_checker=True,
         order_enforce=False,
     )
+    if rl_cfg_factory is not None:
+        _RL_CFG_FACTORIES[task_id] = rl_cfg_factory
+
+
+def rl_cfg(task_id: str) -> RlCfgFactory:
+    """The learner config factory registered with ``task_id``."""
+    if task_id not in _RL_CFG_FACTORIES:
+        raise ValueError(f"task id {task_id!r} has no registered learner config; allowed: {sorted(_RL_CFG_FACTORIES)}")
+    return _RL_CFG_FACTORIES[task_id]
 
 
 def make_env(

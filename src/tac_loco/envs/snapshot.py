@@ -21,14 +21,14 @@ from tac_loco.utils.warp_arrays import dataclass_arrays
 MODEL_ARRAYS = (
     "shape_material_mu", "body_mass", "body_inv_mass", "body_inertia", "body_inv_inertia", "joint_target_ke",
     "joint_target_kd",
-)  # fmt: skip
+)
 SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
 SKIPPED_KEYS += ("_curriculum_log", "_reset_order", "host_checks")
 """Back-references, per-step outputs, derived caches (which the next step recomputes) and the device policy."""
 MODEL_FLAGS = (
     newton.ModelFlags.SHAPE_PROPERTIES | newton.ModelFlags.BODY_INERTIAL_PROPERTIES
     | newton.ModelFlags.JOINT_DOF_PROPERTIES
-)  # fmt: skip
+)
 
 
 def capture(env) -> dict[str, Any]:
@@ -76,7 +76,7 @@ def _assign(owner: Any, name: Any, value: Any) -> None:
 
 def _walk(root) -> list[tuple[str, Any, Any, Any]]:
     """(path, owner, key, value) of every tensor and number reachable from the env's own objects, sim excluded
-    (its tactile sensor included), in a deterministic order."""
+    (its sensors included), in a deterministic order."""
     found: list[tuple[str, Any, Any, Any]] = []
     seen: set[int] = set()
 
@@ -102,8 +102,7 @@ def _walk(root) -> list[tuple[str, Any, Any, Any]]:
                 visit(value, child)
 
     visit(root, "env")
-    if root.sim.tactile is not None:
-        visit(root.sim.tactile, "sim.tactile")
+    visit(root.sim.sensors, "sim.sensors")
     return sorted(found, key=lambda entry: entry[0])
 
 
@@ -118,7 +117,6 @@ def _warp_arrays(sim) -> list[tuple[str, wp.array]]:
     arrays = [
         *((f"state.{name}", getattr(sim.state, name)) for name in ("joint_q", "joint_qd", "body_q", "body_qd")),
         ("control.joint_target_q", sim.control.joint_target_q),
-        ("sim.contact_force", sim._contact_force),
         ("sim.object_wrench", sim._object_wrench),
         *((f"model.{name}", getattr(sim.model, name)) for name in MODEL_ARRAYS),
         ("model.mujoco.solref", sim.model.mujoco.solref),

@@ -4,6 +4,7 @@ from tac_loco.managers.action_manager import ActionManager, ActionTerm, ActionTe
 from tac_loco.managers.command_manager import CommandManager, CommandTerm, CommandTermCfg
 from tac_loco.managers.curriculum_manager import CurriculumManager, CurriculumTermCfg
 from tac_loco.managers.event_manager import EVENT_MODES, RESET_STATE_KEYS, EventManager, EventTermCfg
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.observation_manager import (
     GaussianNoiseCfg,
@@ -41,6 +42,7 @@ __all__ = [
     "GaussianNoiseCfg",
     "HistoryBuffer",
     "JointPositionAction",
+    "ManagerBase",
     "ManagerTermCfg",
     "ObservationGroupCfg",
     "ObservationManager",

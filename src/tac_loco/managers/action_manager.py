@@ -1,4 +1,4 @@
-"""Actions: the policy output split into terms (legs, arm, gripper), each turned into joint targets for the sim."""
+"""Actions: the policy output split into terms (e.g. legs, arm, gripper), each turned into joint targets."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ import gymnasium
 import numpy as np
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
-from tac_loco.managers.term_resolution import Term, TermCfgError, joint_ids, joint_index, resolve_term
+from tac_loco.managers.term_resolution import TermCfgError, joint_ids, joint_index, resolve_term
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -26,7 +27,7 @@ class ActionTerm(ABC):
     def __init__(self, cfg: ActionTermCfg, env: ManagerBasedRlEnv) -> None:
         self.cfg = cfg
         self.env = env
-        self.joint_index = joint_index(tuple(cfg.joint_names), env.device)
+        self.joint_index = joint_index(env, cfg.joint_names)
 
     @property
     def action_dim(self) -> int:
@@ -70,26 +71,34 @@ class ActionTermCfg(ManagerTermCfg):
     """Bounds of the raw policy output, applied before scaling."""
 
 
-class ActionManager:
+class ActionManager(ManagerBase):
     """Splits the (num_envs, num_actions) action into its terms in config order and keeps the last two actions."""
+
+    term_kind = "action term"
 
     @staticmethod
     def resolve(cfg: dict[str, ActionTermCfg]) -> list:
+        """Static checks; the joint names are checked against the simulation's when the manager is built."""
         if not cfg:
             raise TermCfgError("actions: no action terms")
         specs, owner = [], {}
         for name, term in cfg.items():
             label = f"action term '{name}'"
-            for joint, joint_id in zip(term.joint_names, joint_ids(label, term.joint_names), strict=True):
-                if joint_id in owner:
-                    raise TermCfgError(f"{label}: joint '{joint}' is already driven by action term '{owner[joint_id]}'")
-                owner[joint_id] = name
+            if not term.joint_names:
+                raise TermCfgError(f"{label}: joint_names is empty")
+            for joint in term.joint_names:
+                if joint in owner:
+                    raise TermCfgError(f"{label}: joint '{joint}' is already driven by action term '{owner[joint]}'")
+                owner[joint] = name
             specs.append(resolve_term(label, name, term, positional=("actions",), method="apply", base=ActionTerm))
         return specs
 
     def __init__(self, cfg: dict[str, ActionTermCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
+        specs = self.resolve(cfg)
+        for spec in specs:
+            joint_ids(spec.label, spec.cfg.joint_names, env.sim.joint_names)
+        super().__init__(cfg, env, specs)
+        self._terms = self._bound
         self.term_dims = {term.name: term.instance.action_dim for term in self._terms}
         self.action_dim = sum(self.term_dims.values())
         bounds = np.cumsum([0, *self.term_dims.values()])
@@ -107,7 +116,7 @@ class ActionManager:
         return gymnasium.spaces.Box(-np.inf, np.inf, shape=(self.action_dim,), dtype=np.float32)
 
     def term(self, name: str) -> ActionTerm:
-        return next(term.instance for term in self._terms if term.name == name)
+        return self.get_term(name)
 
     def process(self, action: torch.Tensor) -> None:
         """Record the raw action and let every term write its simulation inputs.
@@ -126,10 +135,8 @@ class ActionManager:
         for term in self._terms:
             term(self.action[:, self.term_slices[term.name]])
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+    def _reset_buffers(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         """A new episode starts with no previous action (what ``last_action`` observes is then zero)."""
         self.action.masked_fill_(env_mask[:, None], 0.0)
         self.prev_action.masked_fill_(env_mask[:, None], 0.0)
-        for term in self._terms:
-            term.reset(env_mask)
         return {}

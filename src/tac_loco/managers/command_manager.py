@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, resolve_term
 
@@ -50,8 +51,10 @@ class CommandTermCfg(ManagerTermCfg):
     """Seconds between resamplings, drawn per env; a range past the episode length samples once per episode."""
 
 
-class CommandManager:
+class CommandManager(ManagerBase):
     """Keeps a due step per term and env and resamples the envs whose step has come."""
+
+    term_kind = "command"
 
     @staticmethod
     def resolve(cfg: dict[str, CommandTermCfg]) -> list:
@@ -65,9 +68,8 @@ class CommandManager:
         return specs
 
     def __init__(self, cfg: dict[str, CommandTermCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
-        self._env = env
+        super().__init__(cfg, env, self.resolve(cfg))
+        self._terms: list[Term] = self._bound
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device) for term in self._terms
         }
@@ -76,18 +78,8 @@ class CommandManager:
         check. Kept from host knowledge alone (the shortest timer of each resampling; no timer runs before the
         env's first reset), since reading the due steps back would make the host wait for the GPU."""
 
-    @property
-    def term_names(self) -> list[str]:
-        return [term.name for term in self._terms]
-
     def get_command(self, name: str) -> torch.Tensor:
         return self.get_term(name).command
-
-    def get_term(self, name: str) -> CommandTerm:
-        for term in self._terms:
-            if term.name == name:
-                return term.instance
-        raise KeyError(f"unknown command '{name}'; allowed: {self.term_names}")
 
     def compute(self) -> None:
         """Resample the envs whose timer ran out (masked), then advance every command by one step."""
@@ -107,10 +99,10 @@ class CommandManager:
             term.invoke("update")
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Each command's episode metrics, then a fresh command for the envs of ``env_mask`` (term by term)."""
         log = {}
         for term in self._terms:
-            for key, value in (term.reset(env_mask) or {}).items():
-                log[f"Metrics/{term.name}/{key}"] = value
+            log |= self._reset_terms((term,), env_mask)
             self._resample(term, env_mask)
         return log
 

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, resolve_term
 
@@ -23,8 +24,10 @@ class CurriculumTermCfg(ManagerTermCfg):
     host; it should return its current state either way."""
 
 
-class CurriculumManager:
+class CurriculumManager(ManagerBase):
     """Runs every curriculum term on the envs about to reset, before their state is reset."""
+
+    term_kind = "curriculum term"
 
     @staticmethod
     def resolve(cfg: dict[str, CurriculumTermCfg]) -> list:
@@ -34,9 +37,8 @@ class CurriculumManager:
         ]
 
     def __init__(self, cfg: dict[str, CurriculumTermCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._env = env
-        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
+        super().__init__(cfg, env, self.resolve(cfg))
+        self._terms: list[Term] = self._bound
 
     def compute(self, env_mask: torch.Tensor) -> dict[str, Any]:
         log = {}

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
 
@@ -38,8 +39,10 @@ class EventTermCfg(ManagerTermCfg):
     """Seconds between two ``interval`` events, drawn per env after each event and at reset."""
 
 
-class EventManager:
+class EventManager(ManagerBase):
     """Runs event terms by mode; ``interval`` terms keep a due step per env, restarted at reset."""
+
+    term_kind = "event term"
 
     @staticmethod
     def resolve(cfg: dict[str, EventTermCfg]) -> list:
@@ -60,11 +63,9 @@ class EventManager:
         return specs
 
     def __init__(self, cfg: dict[str, EventTermCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._env = env
-        terms = [spec.build(env) for spec in self.resolve(cfg)]
+        super().__init__(cfg, env, self.resolve(cfg))
         self.terms_by_mode: dict[str, list[Term]] = {
-            mode: [t for t in terms if t.cfg.mode == mode] for mode in EVENT_MODES
+            mode: [t for t in self._bound if t.cfg.mode == mode] for mode in EVENT_MODES
         }
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
@@ -77,14 +78,6 @@ class EventManager:
     @property
     def term_names(self) -> list[str]:
         return [term.name for terms in self.terms_by_mode.values() for term in terms]
-
-    def get_term(self, name: str) -> object:
-        """The instance of a class term (e.g. the object's pull, read by the viewer), by name."""
-        for terms in self.terms_by_mode.values():
-            for term in terms:
-                if term.name == name:
-                    return term.instance
-        raise KeyError(f"unknown event term '{name}'; allowed: {self.term_names}")
 
     def apply_startup(self) -> None:
         for term in self.terms_by_mode["startup"]:
@@ -122,13 +115,10 @@ class EventManager:
         return state
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Restart the interval timers of the envs in ``env_mask``."""
+        """Restart the interval timers of the envs in ``env_mask``, then reset the terms (in mode order)."""
         for term in self.terms_by_mode["interval"]:
             self._restart_timer(term, env_mask)
-        for terms in self.terms_by_mode.values():
-            for term in terms:
-                term.reset(env_mask)
-        return {}
+        return self._reset_terms([term for terms in self.terms_by_mode.values() for term in terms], env_mask)
 
     def _restart_timer(self, term: Term, env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""

@@ -11,6 +11,7 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
 
@@ -86,8 +87,10 @@ class HistoryBuffer:
         return self.frames
 
 
-class ObservationManager:
+class ObservationManager(ManagerBase):
     """Computes every observation group once per step; the env caches the result for ``get_observations``."""
+
+    term_kind = "observation term"
 
     @staticmethod
     def resolve(cfg: dict[str, ObservationGroupCfg]) -> dict[str, list]:
@@ -109,11 +112,10 @@ class ObservationManager:
         return specs
 
     def __init__(self, cfg: dict[str, ObservationGroupCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._env = env
-        self._terms: dict[str, list[Term]] = {
-            group: [spec.build(env) for spec in specs] for group, specs in self.resolve(cfg).items()
-        }
+        specs = self.resolve(cfg)
+        super().__init__(cfg, env, [spec for group in specs.values() for spec in group])
+        bound = iter(self._bound)
+        self._terms: dict[str, list[Term]] = {name: [next(bound) for _ in group] for name, group in specs.items()}
         self._histories: dict[str, dict[str, HistoryBuffer]] = {}
         self.term_shapes: dict[str, dict[str, tuple[int, ...]]] = {}
         """Per group and term, the shape of one env's observation, history axis included."""
@@ -182,12 +184,10 @@ class ObservationManager:
                 groups[group_name] = TensorDict(values, batch_size=[self._env.num_envs])
         return TensorDict(groups, batch_size=[self._env.num_envs], device=self._env.device)
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        for group_name, terms in self._terms.items():
-            for history in self._histories[group_name].values():
+    def _reset_buffers(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        for histories in self._histories.values():
+            for history in histories.values():
                 history.reset(env_mask)
-            for term in terms:
-                term.reset(env_mask)
         return {}
 
     def _probe(self, term: Term) -> torch.Tensor:

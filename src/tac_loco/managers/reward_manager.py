@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
 from tac_loco.utils.masked import masked_mean
@@ -29,12 +30,14 @@ class RewardGroupCfg:
     terms: dict[str, RewardTermCfg]
 
 
-class RewardManager:
+class RewardManager(ManagerBase):
     """Per step: every term into an (num_envs, num_terms) buffer, summed per group and over groups.
 
     Episodic sums per term are kept so the mean over the envs that reset is logged as
     ``Episode_Reward/<group>/<term>`` (the sum over the episode, not normalised by its length).
     """
+
+    term_kind = "reward term"
 
     @staticmethod
     def resolve(cfg: dict[str, RewardGroupCfg]) -> list:
@@ -50,11 +53,9 @@ class RewardManager:
         return specs
 
     def __init__(self, cfg: dict[str, RewardGroupCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._env = env
-        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
+        super().__init__(cfg, env, self.resolve(cfg))
+        self._terms: list[Term] = self._bound
         self.group_names = list(cfg)
-        self.term_names = [term.name for term in self._terms]
         num_envs, device = env.num_envs, env.device
         self._group_of_term = torch.tensor(
             [self.group_names.index(name.split("/")[0]) for name in self.term_names], device=device
@@ -81,11 +82,9 @@ class RewardManager:
         self.group_reward = torch.zeros_like(self.group_reward).index_add_(1, self._group_of_term, self.step_reward)
         return self.group_reward.sum(dim=1)
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+    def _reset_buffers(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         """Each term's episode sum, averaged over the envs of ``env_mask``, as ``Episode_Reward/<group>/<term>``."""
         means = masked_mean(self.episode_sums, env_mask).unbind()
         log = {f"Episode_Reward/{name}": mean for name, mean in zip(self.term_names, means, strict=True)}
         self.episode_sums.masked_fill_(env_mask[:, None], 0.0)
-        for term in self._terms:
-            term.reset(env_mask)
         return log

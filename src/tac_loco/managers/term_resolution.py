@@ -7,7 +7,6 @@ later binds it to the env (class terms are instantiated there).
 
 from __future__ import annotations
 
-import functools
 import importlib
 import inspect
 from collections.abc import Callable, Sequence
@@ -17,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import torch
 
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
+from tac_loco.utils.names import name_ids
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -123,22 +122,18 @@ def resolve_term(
     return TermSpec(label, name, cfg, func, method)
 
 
-def joint_ids(label: str, names: Sequence[str]) -> list[int]:
-    """Indices of ``names`` in the robot's actuated-joint order, naming the allowed joints on a typo."""
-    unknown = [joint for joint in names if joint not in ACTUATED_JOINTS]
-    if unknown or not names:
-        raise TermCfgError(f"{label}: unknown joint names {unknown or list(names)}; allowed: {list(ACTUATED_JOINTS)}")
-    return [ACTUATED_JOINTS.index(joint) for joint in names]
+def joint_ids(label: str, names: Sequence[str], allowed: Sequence[str]) -> list[int]:
+    """Indices of ``names`` in the simulation's actuated-joint order ``allowed``, naming the allowed joints on a typo."""
+    try:
+        return name_ids(names, allowed)
+    except ValueError as error:
+        raise TermCfgError(f"{label}: {error}") from error
 
 
-@functools.cache
-def joint_index(joint_names: tuple[str, ...], device: str) -> slice | torch.Tensor:
-    """An index into the (num_envs, 19) joint arrays, built once per name tuple and device: a slice (a view, no
-    gather kernel) when the joints are contiguous, else an index tensor already on the device."""
-    ids = joint_ids("joint selection", joint_names)
-    if ids == list(range(ids[0], ids[0] + len(ids))):
-        return slice(ids[0], ids[0] + len(ids))
-    return torch.tensor(ids, device=device)
+def joint_index(env: ManagerBasedRlEnv, joint_names: Sequence[str] | None = None) -> slice | torch.Tensor:
+    """Columns of the env's (num_envs, num_joints) joint arrays for ``joint_names`` (None: every actuated joint),
+    resolved once per name tuple by the simulation: a slice when contiguous, else an index tensor on the device."""
+    return env.sim.joint_index(None if joint_names is None else tuple(joint_names))
 
 
 def _import(label: str, path: str) -> Any:

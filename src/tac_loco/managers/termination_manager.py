@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
 from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
 from tac_loco.utils.masked import masked_mean
@@ -29,11 +30,13 @@ class TerminationTermCfg(ManagerTermCfg):
     """A time-out ends the episode without a terminal state, so PPO bootstraps the value there."""
 
 
-class TerminationManager:
+class TerminationManager(ManagerBase):
     """Combines the terms into ``terminated`` (failures) and ``time_outs``; ``dones`` is their union.
 
     An env that both fails and times out counts as failed only, so its value is never bootstrapped.
     """
+
+    term_kind = "termination term"
 
     @staticmethod
     def resolve(cfg: dict[str, TerminationTermCfg]) -> list:
@@ -48,10 +51,8 @@ class TerminationManager:
         return specs
 
     def __init__(self, cfg: dict[str, TerminationTermCfg], env: ManagerBasedRlEnv) -> None:
-        self.cfg = cfg
-        self._env = env
-        self._terms: list[Term] = [spec.build(env) for spec in self.resolve(cfg)]
-        self.term_names = [term.name for term in self._terms] + list(RESERVED)
+        super().__init__(cfg, env, self.resolve(cfg))
+        self._terms: list[Term] = self._bound
         num_envs = env.num_envs
         time_outs = [t.cfg.time_out for t in self._terms] + [False] * len(RESERVED)
         self._is_time_out = torch.tensor(time_outs, device=env.device)
@@ -62,15 +63,13 @@ class TerminationManager:
         self.time_outs = torch.zeros_like(self.terminated)
 
     @property
+    def term_names(self) -> list[str]:
+        """The configured terms, then the built-in non-finite failures."""
+        return [term.name for term in self._terms] + list(RESERVED)
+
+    @property
     def dones(self) -> torch.Tensor:
         return self.terminated | self.time_outs
-
-    def get_term(self, name: str) -> object:
-        """The instance of a class term (e.g. a stateful monitor other code reads), by name."""
-        for term in self._terms:
-            if term.name == name:
-                return term.instance
-        raise KeyError(f"unknown termination term '{name}'; allowed: {[term.name for term in self._terms]}")
 
     def compute(self, nonfinite: torch.Tensor, nonfinite_action: torch.Tensor) -> torch.Tensor:
         """The dones of this step; ``nonfinite`` (num_envs,) bool comes from the simulation, ``nonfinite_action``
@@ -89,12 +88,8 @@ class TerminationManager:
         self.time_outs = (self.term_dones & self._is_time_out).any(dim=1) & ~self.terminated
         return self.dones
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The fraction of the envs in ``env_mask`` that each term ended, as ``Episode_Termination/<name>``, and the
-        episode metrics a class term's ``reset`` returns, as ``Metrics/<name>/<key>``."""
+    def _reset_buffers(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The fraction of the envs in ``env_mask`` that each term ended, as ``Episode_Termination/<name>`` (the
+        class terms' episode metrics follow, as ``Metrics/<name>/<key>``)."""
         fractions = masked_mean(self.term_dones.float(), env_mask).unbind()
-        log = {f"Episode_Termination/{name}": value for name, value in zip(self.term_names, fractions, strict=True)}
-        for term in self._terms:
-            for key, value in (term.reset(env_mask) or {}).items():
-                log[f"Metrics/{term.name}/{key}"] = value
-        return log
+        return {f"Episode_Termination/{name}": value for name, value in zip(self.term_names, fractions, strict=True)}

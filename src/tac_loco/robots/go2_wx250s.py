@@ -8,16 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from tac_loco import REPO_ROOT
+from tac_loco import ASSETS_DIR
 
-MJCF_PATH = REPO_ROOT / "robots" / "go2_wx250s" / "go2_wx250s.xml"
+MJCF_PATH = ASSETS_DIR / "go2_wx250s" / "go2_wx250s.xml"
 
 LEG_JOINTS: tuple[str, ...] = (
     "FL_hip_joint", "FL_thigh_joint", "FL_calf_joint",
     "FR_hip_joint", "FR_thigh_joint", "FR_calf_joint",
     "RL_hip_joint", "RL_thigh_joint", "RL_calf_joint",
     "RR_hip_joint", "RR_thigh_joint", "RR_calf_joint",
-)  # fmt: skip
+)
 ARM_JOINTS: tuple[str, ...] = ("waist", "shoulder", "elbow", "forearm_roll", "wrist_angle", "wrist_rotate")
 GRIPPER_JOINT = "left_finger"
 """The one gripper command: the left finger's inner-face distance from the gripper centreline (m)."""

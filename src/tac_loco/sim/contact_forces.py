@@ -1,8 +1,8 @@
 """Net contact force per (env, slot) from MuJoCo Warp's solved contacts, in one graph-capturable launch.
 
-A slot is a set of geoms (left pad, right pad, each foot, the trunk) and the counterpart it is measured against (the
-object for the pads, the ground for the rest), so an object knocking against the arm does not read as the robot
-falling. The kernel walks every active contact, decodes its world-frame force with mujoco_warp's
+A slot is a set of geoms (e.g. a pad, a foot, the trunk) and the counterpart it is measured against (the object for
+the pads, the ground for the rest), so an object knocking against the arm does not read as the robot falling. The
+slots are configured on the scene's ``ContactForceSensorCfg``. The kernel walks every active contact, decodes its world-frame force with mujoco_warp's
 ``contact_force_fn`` and adds it to the slot of each geom it touches, with the sign that makes the result the force
 *on* that slot's body.
 """
@@ -13,11 +13,8 @@ import warp as wp
 from mujoco_warp._src.support import contact_force_fn
 from mujoco_warp._src.types import vec5
 
-CONTACT_SLOTS = ("left_pad", "right_pad", "FL_foot", "FR_foot", "RL_foot", "RR_foot", "trunk")
-"""Slot order of ``SimData.contact_force``; pads first, then feet in ``FOOT_GEOMS`` order, then trunk and arm."""
 GROUND, OBJECT = 0, 1
 """Geom classes a slot can be measured against."""
-SLOT_COUNTERPART = (OBJECT, OBJECT, GROUND, GROUND, GROUND, GROUND, GROUND)
 
 
 @wp.kernel
@@ -54,7 +51,7 @@ def accumulate_contact_forces(
     wrench = contact_force_fn(
         opt_cone, contact_frame, contact_friction, contact_dim, contact_efc_address, contact_adhesion, efc_force,
         njmax, nacon, world, contact_id, True,
-    )  # fmt: skip
+    )
     force = wp.spatial_top(wrench)
     # MuJoCo's contact normal points from geom1 to geom2, so the decoded force acts on geom2.
     if slot1 >= 0:
@@ -78,6 +75,6 @@ def launch_contact_forces(
             model.opt.cone, data.contact.frame, data.contact.friction, data.contact.dim, data.contact.efc_address,
             data.contact.adhesion, data.contact.geom, data.contact.worldid, data.efc.force, data.njmax, data.nacon,
             slot_of_geom, class_of_geom, slot_counterpart, out_force,
-        ],  # fmt: skip
+        ],
         device=out_force.device,
     )

@@ -135,7 +135,7 @@ def _inertia(cfg: ObjectCfg) -> wp.mat33:
     if cfg.shape == "box":
         x, y, z = (2.0 * s for s in cfg.size)
         return wp.mat33(m * (y * y + z * z) / 12, 0.0, 0.0, 0.0, m * (x * x + z * z) / 12, 0.0, 0.0, 0.0,
-                        m * (x * x + y * y) / 12)  # fmt: skip
+                        m * (x * x + y * y) / 12)
     if cfg.shape == "mesh":
         radius, half_height = 0.017 * cfg.size[0], 0.020 * cfg.size[0]
     else:

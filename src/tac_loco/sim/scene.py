@@ -1,4 +1,5 @@
-"""Scene configuration and the Newton model of N replicated worlds: robot, grasped object, ground plane."""
+"""Scene configuration and the Newton model of N replicated worlds: a robot entity, an optional grasped object, the
+ground plane."""
 
 from __future__ import annotations
 
@@ -10,8 +11,10 @@ import numpy as np
 import warp as wp
 
 import newton
-from tac_loco.robots import go2_wx250s
+from tac_loco.sim.entity import GAIN_FIELDS, ArticulationCfg
 from tac_loco.sim.objects import ObjectCfg, add_object
+from tac_loco.sim.sensors import SensorCfg
+from tac_loco.sim.tactile_bridge import TactileArrayCfg
 from tac_loco.tactile import TactileSensorCfg
 
 
@@ -43,24 +46,32 @@ class PhysicsCfg:
     legitimately spin at a few hundred rad/s, so the bound sits well above that and far below a diverged solve."""
 
 
-@dataclass
+@dataclass(kw_only=True)
 class SceneCfg:
-    """Everything needed to build the simulation: how many worlds, where, and with what in the hand."""
+    """Everything needed to build the simulation: how many worlds, where, which robot, what in the hand, which sensors.
 
+    A robot module fills it (e.g. ``tac_loco.robots.scenes.go2_wx250s_scene_cfg``); nothing here names a robot."""
+
+    robot: ArticulationCfg
     num_envs: int = 1
     device: str = "cpu"
     env_spacing: float = 2.0
     physics: PhysicsCfg = field(default_factory=PhysicsCfg)
-    object: ObjectCfg = field(default_factory=ObjectCfg)
-    robot: go2_wx250s.RobotCfg = field(default_factory=go2_wx250s.RobotCfg)
-    tactile: TactileSensorCfg | None = field(default_factory=TactileSensorCfg)
-    """The two taxel arrays, updated inside the captured step; None leaves them out (faster, proprio-only)."""
-    mjcf_path: Path = go2_wx250s.MJCF_PATH
+    object: ObjectCfg | None = None
+    """A free object held at ``robot.ee_body`` between the pads (re-grasped at every reset); None: no object."""
+    sensors: dict[str, SensorCfg] = field(default_factory=dict)
+    """Named sensors, updated inside the captured step in this order and read as ``sim.sensor(name).data``."""
     initial_gripper_squeeze: float = 0.003
     """How far the gripper target closes past the object's surface at reset (m): the initial grip."""
     initial_pad_penetration: float = 0.001
     """How far the pads start inside the object's surface (m), near the squeeze's equilibrium, so the grip holds
     from the first substep instead of the object dropping while the contact builds up."""
+
+    @property
+    def tactile(self) -> TactileSensorCfg | None:
+        """The tactile model of the scene's tactile array sensor, or None (proprio-only scenes)."""
+        arrays = [cfg for cfg in self.sensors.values() if isinstance(cfg, TactileArrayCfg)]
+        return arrays[0].tactile if arrays else None
 
 
 def validate_device(device: str) -> str:
@@ -72,67 +83,75 @@ def validate_device(device: str) -> str:
 
 
 def build_robot_builder(cfg: SceneCfg) -> newton.ModelBuilder:
-    """One world: the robot with its actuation from ``RobotCfg`` and the object grasped between the pads."""
-    if not Path(cfg.mjcf_path).is_file():
-        raise FileNotFoundError(f"robot MJCF not found at {cfg.mjcf_path}; expected robots/go2_wx250s/go2_wx250s.xml")
+    """One world: the robot with its actuation from ``cfg.robot`` and, if configured, the object in its grasp."""
+    robot = cfg.robot
+    if not Path(robot.mjcf_path).is_file():
+        raise FileNotFoundError(f"robot MJCF not found at {robot.mjcf_path}")
     builder = newton.ModelBuilder()
     newton.solvers.SolverMuJoCo.register_custom_attributes(builder)
     builder.rigid_gap = cfg.physics.contact_gap
     builder.add_mjcf(
-        str(cfg.mjcf_path),
+        str(robot.mjcf_path),
         floating=True,
         parse_visuals=False,
         enable_self_collisions=False,
     )
     joint_index = {label.rsplit("/", 1)[-1]: j for j, label in enumerate(builder.joint_label)}
-    default_pose = cfg.robot.default_pose()
-    stiffness, damping = cfg.robot.per_joint("stiffness"), cfg.robot.per_joint("damping")
-    effort, velocity = cfg.robot.per_joint("effort_limit"), cfg.robot.per_joint("velocity_limit")
-    armature = cfg.robot.per_joint("armature")
-    for i, name in enumerate(go2_wx250s.ACTUATED_JOINTS):
+    unknown = [name for name in robot.joint_names if name not in joint_index]
+    if unknown:
+        raise ValueError(f"actuated joints {unknown} are not in {robot.mjcf_path}; joints: {sorted(joint_index)}")
+    default_pose = robot.default_pose()
+    gains = {name: robot.per_joint(name) for name in GAIN_FIELDS}
+    for i, name in enumerate(robot.joint_names):
         joint = joint_index[name]
         dof, coord = builder.joint_qd_start[joint], builder.joint_q_start[joint]
         builder.joint_q[coord] = default_pose[i]
         builder.joint_target_q[coord] = default_pose[i]
         builder.joint_target_mode[dof] = int(newton.JointTargetMode.POSITION)
-        builder.joint_target_ke[dof] = stiffness[i]
-        builder.joint_target_kd[dof] = damping[i]
-        builder.joint_effort_limit[dof] = effort[i]
-        builder.joint_velocity_limit[dof] = velocity[i]
-        builder.joint_armature[dof] = armature[i]
+        builder.joint_target_ke[dof] = gains["stiffness"][i]
+        builder.joint_target_kd[dof] = gains["damping"][i]
+        builder.joint_effort_limit[dof] = gains["effort_limit"][i]
+        builder.joint_velocity_limit[dof] = gains["velocity_limit"][i]
+        builder.joint_armature[dof] = gains["armature"][i]
+    for mimic in robot.mimic_joints:
+        builder.joint_target_mode[builder.joint_qd_start[joint_index[mimic.joint]]] = int(newton.JointTargetMode.NONE)
+    if cfg.object is None:
+        return builder
+    if robot.ee_body is None or robot.grasp_joint is None:
+        raise ValueError("a scene with an object needs robot.ee_body and robot.grasp_joint (where it is held)")
     # The grasp is already established: fingers on the object's surface, target squeezed past it.
-    gripper, mimic = joint_index[go2_wx250s.GRIPPER_JOINT], joint_index[go2_wx250s.MIMIC_JOINT]
+    grasp = builder.joint_q_start[joint_index[robot.grasp_joint]]
     half_width = cfg.object.grasp_half_width() - cfg.initial_pad_penetration
-    builder.joint_q[builder.joint_q_start[gripper]] = half_width
-    builder.joint_target_q[builder.joint_q_start[gripper]] = gripper_target(cfg)
-    builder.joint_q[builder.joint_q_start[mimic]] = -half_width
-    builder.joint_target_q[builder.joint_q_start[mimic]] = -gripper_target(cfg)
-    builder.joint_target_mode[builder.joint_qd_start[mimic]] = int(newton.JointTargetMode.NONE)
-
-    ee_pose = _ee_pose(builder)
-    add_object(builder, cfg.object, ee_pose)
+    builder.joint_q[grasp] = half_width
+    builder.joint_target_q[grasp] = gripper_target(cfg)
+    for mimic in robot.mimic_joints:
+        if mimic.leader == robot.grasp_joint:
+            coord = builder.joint_q_start[joint_index[mimic.joint]]
+            builder.joint_q[coord] = mimic.ratio * half_width
+            builder.joint_target_q[coord] = mimic.ratio * gripper_target(cfg)
+    add_object(builder, cfg.object, _body_pose(builder, robot.ee_body))
     return builder
 
 
 def gripper_target(cfg: SceneCfg) -> float:
-    """The gripper's default target for this object: its half width minus the initial squeeze."""
+    """The grasp joint's default target for this object: its half width minus the initial squeeze."""
     return cfg.object.grasp_half_width() - cfg.initial_gripper_squeeze
 
 
 def default_joint_pos(cfg: SceneCfg) -> list[float]:
-    """``RobotCfg``'s default pose with the gripper entry replaced by the object-dependent grasp target."""
+    """The robot's default pose; with an object, the grasp joint's entry is the object-dependent grasp target."""
     pose = cfg.robot.default_pose()
-    pose[go2_wx250s.ACTUATED_JOINTS.index(go2_wx250s.GRIPPER_JOINT)] = gripper_target(cfg)
+    if cfg.object is not None:
+        pose[cfg.robot.joint_names.index(cfg.robot.grasp_joint)] = gripper_target(cfg)
     return pose
 
 
-def _ee_pose(builder: newton.ModelBuilder) -> wp.transform:
-    """World pose of the end-effector body in the builder's current joint configuration."""
+def _body_pose(builder: newton.ModelBuilder, body: str) -> wp.transform:
+    """World pose of a body in the builder's current joint configuration."""
     model = builder.finalize(device="cpu")
     state = model.state()
     newton.eval_fk(model, model.joint_q, model.joint_qd, state)
-    ee = body_index(model.body_label, go2_wx250s.EE_BODY)
-    pose = state.body_q.numpy()[ee]
+    pose = state.body_q.numpy()[body_index(model.body_label, body)]
     return wp.transform(wp.vec3(*pose[:3]), wp.quat(*pose[3:]))
 
 

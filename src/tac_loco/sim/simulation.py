@@ -1,7 +1,10 @@
-"""Batched Newton simulation of the tactile loco-manipulation scene with zero-copy torch views.
+"""Batched Newton simulation of a scene (one robot entity, an optional grasped object, sensors) with zero-copy torch
+views.
 
 One ``step()`` is one control step: ``decimation`` SolverMuJoCo substeps, the per-substep callbacks (Warp kernels
-such as the object's external force) and the contact-force reduction, captured once as a Warp graph and replayed.
+such as the object's external force) and the sensor updates at their rates, captured once as a Warp graph and
+replayed. Robot structure (joint order and groups, bodies, shapes, sites) comes from the scene's ``ArticulationCfg``,
+resolved to indices here once.
 Writes into the torch views (``joint_target``, ``object_wrench``) are seen by the replayed graph because the views
 alias the Warp arrays the graph reads.
 """
@@ -17,19 +20,18 @@ import warp as wp
 
 import newton
 from mujoco_warp import OverflowType
-from tac_loco.robots import go2_wx250s
-from tac_loco.sim.contact_forces import CONTACT_SLOTS, GROUND, OBJECT, SLOT_COUNTERPART, launch_contact_forces
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
-from tac_loco.sim.tactile_bridge import TactileBridge
+from tac_loco.sim.sensors import Sensor
+from tac_loco.sim.tactile_bridge import TactileArraySensor
 from tac_loco.utils.masked import as_env_mask, assign_where, per_env_rows, rows
+from tac_loco.utils.names import columns_of
 from tac_loco.utils.math import quat_apply, quat_mul
 from tac_loco.utils.warp_arrays import dataclass_arrays
 
 SubstepCallback = Callable[["Simulation"], None]
 """Called inside the captured graph before every physics substep; it may only launch Warp work."""
-RESET_STATE_SHAPES = {"joint_pos": (go2_wx250s.NUM_ACTUATED,), "joint_vel": (go2_wx250s.NUM_ACTUATED,)}
-RESET_STATE_SHAPES |= {"root_pose": (7,), "root_vel": (6,)}
-"""Per-env shape of each initial-state override of a reset."""
+ROOT_STATE_SHAPES = {"root_pose": (7,), "root_vel": (6,)}
+"""Per-env shape of the root overrides of a reset; ``joint_pos`` and ``joint_vel`` are (num_joints,)."""
 
 
 @dataclass
@@ -37,39 +39,28 @@ class SimData:
     """Torch views (num_envs, ...) of the simulation state. World frame unless said otherwise."""
 
     joint_pos: torch.Tensor
-    """(N, 19) actuated joint positions in ``ACTUATED_JOINTS`` order (gripper: left-finger half gap, m)."""
+    """(N, J) actuated joint positions in ``Simulation.joint_names`` order (rad, or m for prismatic joints)."""
     joint_vel: torch.Tensor
     joint_torque: torch.Tensor
-    """(N, 19) actuator torque/force of the last substep, after effort clipping (MuJoCo's ``actuator_force``)."""
+    """(N, J) actuator torque/force of the last substep, after effort clipping (MuJoCo's ``actuator_force``)."""
     joint_target: torch.Tensor
-    """(N, 19) writable PD position targets; the mimic finger's target follows the gripper's."""
+    """(N, J) writable PD position targets; mimic joints' targets follow their leaders'."""
     root_pose: torch.Tensor
     """(N, 7) trunk (x, y, z, qx, qy, qz, qw)."""
     root_vel: torch.Tensor
     """(N, 6) trunk linear velocity of the COM, angular velocity."""
     body_pose: torch.Tensor
-    """(N, B, 7) every robot body and the object (last)."""
+    """(N, B, 7) every body of one world (``Simulation.body_names``: the robot's, then the object's)."""
     body_vel: torch.Tensor
-    object_pose: torch.Tensor
-    object_vel: torch.Tensor
-    contact_force: torch.Tensor
-    """(N, len(CONTACT_SLOTS), 3) net contact force on each slot's body from the last substep."""
-    object_wrench: torch.Tensor
+    object_pose: torch.Tensor | None
+    """(N, 7) the grasped object, or None in a scene without one; so are ``object_vel`` and ``object_wrench``."""
+    object_vel: torch.Tensor | None
+    object_wrench: torch.Tensor | None
     """(N, 6) external force and torque applied to the object's COM every substep (world frame), writable."""
-
-    @property
-    def pad_contact_force(self) -> torch.Tensor:
-        """(N, 2, 3) force on the left and right pads."""
-        return self.contact_force[:, 0:2]
-
-    @property
-    def foot_contact_force(self) -> torch.Tensor:
-        """(N, 4, 3) force on each foot, ``FOOT_GEOMS`` order."""
-        return self.contact_force[:, 2:6]
 
 
 class Simulation:
-    """N worlds of the Go2 + WidowX 250s + grasped object scene, stepped by SolverMuJoCo."""
+    """N worlds of a scene, stepped by SolverMuJoCo."""
 
     def __init__(self, cfg: SceneCfg) -> None:
         self.cfg = cfg
@@ -108,8 +99,9 @@ class Simulation:
         self._init_views()
         self._initial_joint_q = wp.to_torch(self.model.joint_q).clone().view(self.num_envs, -1)
         self.initial_joint_pos = self._initial_joint_q[0, self.actuated_coords].clone()
-        """(19,) the joint positions of a reset (gripper: pads just inside the object's surface)."""
-        self.tactile = TactileBridge(self, cfg.tactile, cfg.object) if cfg.tactile is not None else None
+        """(J,) the joint positions of a reset (with an object: pads just inside its surface)."""
+        self.sensors: dict[str, Sensor] = {name: sensor.build(name, self) for name, sensor in cfg.sensors.items()}
+        """The scene's sensors by name, built on the model; ``sensor(name)`` looks one up with a clear error."""
         self._nominal = {
             "body_mass": wp.to_torch(self.model.body_mass).clone(),
             "body_inertia": wp.to_torch(self.model.body_inertia).clone(),
@@ -135,7 +127,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ layout
     def _init_indices(self) -> None:
-        n = self.num_envs
+        n, robot = self.num_envs, self.cfg.robot
         self.coords_per_env = self.model.joint_coord_count // n
         self.dofs_per_env = self.model.joint_dof_count // n
         self.bodies_per_env = self.model.body_count // n
@@ -144,65 +136,87 @@ class Simulation:
         joint_labels = [label.rsplit("/", 1)[-1] for label in self.model.joint_label[: self.model.joint_count // n]]
         q_start = self.model.joint_q_start.numpy()
         qd_start = self.model.joint_qd_start.numpy()
-        joints = [joint_labels.index(name) for name in go2_wx250s.ACTUATED_JOINTS]
+        joint_child = self.model.joint_child.numpy()
+        self.joint_names: tuple[str, ...] = robot.joint_names
+        """The actuated joints: the column order of every (N, J) joint array, action and export."""
+        joints = [joint_labels.index(name) for name in self.joint_names]
         self.actuated_coords = torch.tensor(q_start[joints], device=self.device)
         self.actuated_dofs = torch.tensor(qd_start[joints], device=self.device)
-        self.mimic_coord = int(q_start[joint_labels.index(go2_wx250s.MIMIC_JOINT)])
-        self.mimic_dof = int(qd_start[joint_labels.index(go2_wx250s.MIMIC_JOINT)])
-        self.trunk_body = body_index(labels, go2_wx250s.TRUNK_BODY)
-        self.ee_body = body_index(labels, go2_wx250s.EE_BODY)
-        self.object_body = body_index(labels, "object")
-        self.object_coord = self.coords_per_env - 7
-        self.object_dof = self.dofs_per_env - 6
+        self._mimics = [
+            (int(q_start[joint_labels.index(m.joint)]), self.joint_names.index(m.leader), m.ratio)
+            for m in robot.mimic_joints
+        ]
+        """(coordinate, leader column, ratio) of each mimic joint."""
+        self.trunk_body = body_index(labels, robot.root_body)
+        root_joint = int(np.flatnonzero(joint_child[: len(joint_labels)] == self.trunk_body)[0])
+        self._root_coord, self._root_dof = int(q_start[root_joint]), int(qd_start[root_joint])
+        self.ee_body = body_index(labels, robot.ee_body) if robot.ee_body is not None else None
+        """The end-effector body (robot.ee_body), or None for a robot without one."""
+        self.object_body = body_index(labels, "object") if self.cfg.object is not None else None
+        self.object_bodies = () if self.object_body is None else (self.object_body,)
+        if self.object_body is not None:
+            object_joint = int(np.flatnonzero(joint_child[: len(joint_labels)] == self.object_body)[0])
+            self._object_coord, self._object_dof = int(q_start[object_joint]), int(qd_start[object_joint])
+            self._grasp_index = self.joint_names.index(robot.grasp_joint)
         self.env_origins = torch.tensor(env_origins(self.model, n), device=self.device, dtype=torch.float32)
         self.default_joint_pos = torch.tensor(default_joint_pos(self.cfg), device=self.device)
-        """(19,) the default PD targets (gripper: squeezed past the object)."""
+        """(J,) the default PD targets (with an object, the grasp joint squeezed past it)."""
         lower = self.model.joint_limit_lower.numpy()[: self.dofs_per_env]
         upper = self.model.joint_limit_upper.numpy()[: self.dofs_per_env]
         dofs = qd_start[joints]
         self.joint_limits = torch.tensor(np.stack([lower[dofs], upper[dofs]], axis=1), device=self.device)
-        self._shapes_per_env = (self.model.shape_count - 1) // n  # the ground plane is the last shape
-        self.shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self._shapes_per_env]]
+        self.shapes_per_env = (self.model.shape_count - 1) // n
+        self.ground_shape = self.model.shape_count - 1
+        """The ground plane, added after the replicated worlds."""
+        self.shape_names = [label.rsplit("/", 1)[-1] for label in self.model.shape_label[: self.shapes_per_env]]
         """Names of one env's shapes; env ``e``'s shape ``i`` has model index ``e * shapes_per_env + i``."""
         self._local_shapes: dict[tuple[str, ...], torch.Tensor] = {}
-        self._slot_of_geom = self._contact_slot_table()
-        self._init_tactile_sites()
-        self._contact_force = wp.zeros((n, len(CONTACT_SLOTS), 3), dtype=float, device=self.device)
         self._object_wrench = wp.zeros(n, dtype=wp.spatial_vector, device=self.device)
-        self._gripper_index = go2_wx250s.ACTUATED_JOINTS.index(go2_wx250s.GRIPPER_JOINT)
+        self._joint_columns: dict[tuple[str, ...], slice | torch.Tensor] = {}
+        joints = (len(self.joint_names),)
+        self._reset_state_shapes = {"joint_pos": joints, "joint_vel": joints, **ROOT_STATE_SHAPES}
 
-    def _contact_slot_table(self) -> wp.array:
-        """Map each MuJoCo geom (same indices in every world) to its ``CONTACT_SLOTS`` entry or -1."""
-        shapes_per_env, shape_names = self._shapes_per_env, self.shape_names
-        trunk_shapes = {
-            i for i, body in enumerate(self.model.shape_body.numpy()[:shapes_per_env])
-            if self.body_names[body] not in go2_wx250s.FEET_BODIES + go2_wx250s.PAD_BODIES and body != self.object_body
-            and shape_names[i] not in go2_wx250s.FOOT_GEOMS
-        }  # fmt: skip
-        geom_to_shape = self.solver.mjc_geom_to_newton_shape.numpy()[0]
-        slots = np.full(len(geom_to_shape), -1, dtype=np.int32)
-        named = dict(zip(go2_wx250s.PAD_GEOMS + go2_wx250s.FOOT_GEOMS, range(6), strict=True))
-        for geom, shape in enumerate(geom_to_shape):
-            if shape < 0 or shape >= shapes_per_env:
-                continue
-            if shape_names[shape] in named:
-                slots[geom] = named[shape_names[shape]]
-            elif shape in trunk_shapes:
-                slots[geom] = CONTACT_SLOTS.index("trunk")
-        missing = set(range(6)) - set(slots.tolist())
-        if missing:
-            raise RuntimeError(f"contact slots {[CONTACT_SLOTS[i] for i in sorted(missing)]} have no MuJoCo geom")
+    def joint_index(self, joint_names: tuple[str, ...] | None = None) -> slice | torch.Tensor:
+        """Columns of the (N, J) joint arrays for ``joint_names`` (None: all), built once per name tuple: a slice (a
+        view, no gather kernel) when the joints are contiguous, else an index tensor already on the device."""
+        if joint_names is None:
+            return slice(None)
+        key = tuple(joint_names)
+        if key not in self._joint_columns:
+            self._joint_columns[key] = columns_of(key, self.joint_names, self.device)
+        return self._joint_columns[key]
+
+    def sensor(self, name: str) -> Sensor:
+        """The scene sensor named ``name``."""
+        if name not in self.sensors:
+            raise KeyError(f"the scene has no sensor {name!r}; sensors: {sorted(self.sensors)}")
+        return self.sensors[name]
+
+    @property
+    def tactile(self) -> TactileArraySensor | None:
+        """The scene's tactile array sensor, or None (what the exporter and the viewer read)."""
+        return next((s for s in self.sensors.values() if isinstance(s, TactileArraySensor)), None)
+
+    def site_frames(self, sites: tuple[str, ...]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(k,) the bodies carrying the named MJCF sites and (k, 7) each site's pose in its body's frame."""
+        unknown = [site for site in sites if site not in self.shape_names]
+        if unknown:
+            raise ValueError(f"sites {unknown} are unknown; allowed: {self.shape_names}")
+        indices = [self.shape_names.index(name) for name in sites]
         shape_body = self.model.shape_body.numpy()
-        ground_shape = self.model.shape_count - 1
-        classes = np.full(len(geom_to_shape), -1, dtype=np.int32)
-        for geom, shape in enumerate(geom_to_shape):
-            if shape == ground_shape:
-                classes[geom] = GROUND
-            elif 0 <= shape < shapes_per_env and shape_body[shape] == self.object_body:
-                classes[geom] = OBJECT
-        self._class_of_geom = wp.array(classes, dtype=int, device=self.device)
-        self._slot_counterpart = wp.array(SLOT_COUNTERPART, dtype=int, device=self.device)
-        return wp.array(slots, dtype=int, device=self.device)
+        bodies = torch.tensor([int(shape_body[i]) for i in indices], device=self.device)
+        offsets = torch.tensor(self.model.shape_transform.numpy()[indices], device=self.device)
+        return bodies, offsets
+
+    def site_pose(self, sites: tuple[str, ...]) -> torch.Tensor:
+        """(N, k, 7) world poses of the named MJCF sites."""
+        if sites not in self._site_frames:
+            self._site_frames[sites] = self.site_frames(sites)
+        bodies, offsets = self._site_frames[sites]
+        body = self.data.body_pose[:, bodies]
+        offset = offsets.expand_as(body)
+        position = body[..., :3] + quat_apply(body[..., 3:7], offset[..., :3])
+        return torch.cat((position, quat_mul(body[..., 3:7], offset[..., 3:7])), dim=-1)
 
     def _init_views(self) -> None:
         n = self.num_envs
@@ -214,13 +228,15 @@ class Simulation:
         self._joint_q, self._joint_qd, self._target_q = joint_q, joint_qd, target_q
         first, last = int(self.actuated_coords[0]), int(self.actuated_coords[-1]) + 1
         first_dof, last_dof = int(self.actuated_dofs[0]), int(self.actuated_dofs[-1]) + 1
-        if last - first != go2_wx250s.NUM_ACTUATED or last_dof - first_dof != go2_wx250s.NUM_ACTUATED:
+        count = len(self.joint_names)
+        if last - first != count or last_dof - first_dof != count:
             raise RuntimeError("actuated joints are not contiguous in the model; views would need copies")
         self._actuated_coord_slice, self._actuated_dof_slice = slice(first, last), slice(first_dof, last_dof)
         actuator_force = wp.to_torch(self.solver.mjw_data.actuator_force)
         order = self._actuator_permutation()
-        if not torch.equal(order, torch.arange(go2_wx250s.NUM_ACTUATED, device=self.device)):
-            raise RuntimeError(f"MuJoCo actuators are not in ACTUATED_JOINTS order ({order.tolist()})")
+        if not torch.equal(order, torch.arange(count, device=self.device)):
+            raise RuntimeError(f"MuJoCo actuators are not in the actuated-joint order ({order.tolist()})")
+        has_object = self.object_body is not None
         self.data = SimData(
             joint_pos=joint_q[:, first:last],
             joint_vel=joint_qd[:, first_dof:last_dof],
@@ -230,11 +246,11 @@ class Simulation:
             root_vel=body_qd[:, self.trunk_body],
             body_pose=body_q,
             body_vel=body_qd,
-            object_pose=body_q[:, self.object_body],
-            object_vel=body_qd[:, self.object_body],
-            contact_force=wp.to_torch(self._contact_force),
-            object_wrench=wp.to_torch(self._object_wrench),
+            object_pose=body_q[:, self.object_body] if has_object else None,
+            object_vel=body_qd[:, self.object_body] if has_object else None,
+            object_wrench=wp.to_torch(self._object_wrench) if has_object else None,
         )
+        self._site_frames: dict[tuple[str, ...], tuple[torch.Tensor, torch.Tensor]] = {}
 
     def _actuator_permutation(self) -> torch.Tensor:
         """Column of ``mjw_data.actuator_force`` for each actuated joint."""
@@ -242,21 +258,6 @@ class Simulation:
         coords = (to_target % self.coords_per_env) if to_target.ndim == 1 else to_target[0]
         order = [int(np.flatnonzero(coords == c)[0]) for c in self.actuated_coords.tolist()]
         return torch.tensor(order, device=self.device)
-
-    def _init_tactile_sites(self) -> None:
-        sites = [self.shape_names.index(name) for name in go2_wx250s.TACTILE_SITES]
-        shape_body = self.model.shape_body.numpy()
-        self.pad_bodies = torch.tensor([int(shape_body[s]) for s in sites], device=self.device)
-        """(2,) the finger bodies carrying the left and right tactile sites."""
-        self.site_offsets = torch.tensor(self.model.shape_transform.numpy()[sites], device=self.device)
-        """(2, 7) each tactile site's pose in its finger body's frame."""
-
-    def tactile_site_pose(self) -> torch.Tensor:
-        """(N, 2, 7) world poses of the two tactile frames (pad-face centres, +z toward the object)."""
-        finger = self.data.body_pose[:, self.pad_bodies]
-        offset = self.site_offsets.expand_as(finger)
-        position = finger[..., :3] + quat_apply(finger[..., 3:7], offset[..., :3])
-        return torch.cat((position, quat_mul(finger[..., 3:7], offset[..., 3:7])), dim=-1)
 
     # ------------------------------------------------------------------ stepping
     @property
@@ -273,30 +274,30 @@ class Simulation:
         self._graph = None
 
     def _sync_targets(self) -> None:
-        """Mirror the gripper target onto the mimic finger (the equality constraint couples the positions)."""
-        self._target_q[:, self.mimic_coord] = -self.data.joint_target[:, self._gripper_index]
+        """Mirror the leaders' targets onto the mimic joints (an MJCF equality couples the positions)."""
+        for coord, leader, ratio in self._mimics:
+            self._target_q[:, coord] = ratio * self.data.joint_target[:, leader]
 
     def _simulate(self) -> None:
         for substep in range(self.decimation):
             self.state.clear_forces()
             for callback in self._substep_callbacks:
                 callback(self)
-            wp.launch(
-                apply_object_wrench,
-                dim=self.num_envs,
-                inputs=[self._object_wrench, self.object_body, self.bodies_per_env, self.state.body_f],
-                device=self.device,
-            )
+            if self.object_body is not None:
+                wp.launch(
+                    apply_object_wrench,
+                    dim=self.num_envs,
+                    inputs=[self._object_wrench, self.object_body, self.bodies_per_env, self.state.body_f],
+                    device=self.device,
+                )
             self.solver.step(self.state, self._next_state, self.control, None, self.physics_dt)
             self.state, self._next_state = self._next_state, self.state
-            if self.tactile is not None and (substep + 1) % self.tactile.substeps_per_update == 0:
-                self.tactile.update(self)
+            for sensor in self.sensors.values():
+                if (substep + 1) % sensor.substeps_per_update == 0:
+                    sensor.update(self)
         if self.decimation % 2 == 1:
             self._next_state.assign(self.state)
             self.state, self._next_state = self._next_state, self.state
-        launch_contact_forces(
-            self.solver, self._slot_of_geom, self._class_of_geom, self._slot_counterpart, self._contact_force
-        )
 
     def step(self) -> None:
         """Advance one control step (``decimation`` physics substeps)."""
@@ -311,12 +312,11 @@ class Simulation:
 
     def _capture(self) -> None:
         # One eager pass loads every kernel module (capture records launches only); afterwards the state, MuJoCo's
-        # data (its warm start) and the tactile maps are put back, so capturing does not advance the simulation.
+        # data (its warm start) and the sensor readings are put back, so capturing does not advance the simulation.
         state = self.state
-        arrays = [state.joint_q, state.joint_qd, state.body_q, state.body_qd, self._object_wrench, self._contact_force]
+        arrays = [state.joint_q, state.joint_qd, state.body_q, state.body_qd, self._object_wrench]
         arrays += [array for _, array in dataclass_arrays(self.solver.mjw_data, "data")]
-        if self.tactile is not None:
-            arrays.append(wp.from_torch(self.tactile.sensor.forces))
+        arrays += [array for sensor in self.sensors.values() for array in sensor.captured_arrays()]
         arrays += [wp.from_torch(tensor) for tensor in self._callback_state]
         snapshot = [wp.clone(a) for a in arrays]
         self._simulate()
@@ -340,7 +340,7 @@ class Simulation:
         count = env_ids.numel()
         state = {"joint_pos": joint_pos, "joint_vel": joint_vel, "root_pose": root_pose, "root_vel": root_vel}
         for name, value in state.items():
-            _check_shape(name, value, (count, *RESET_STATE_SHAPES[name]))
+            _check_shape(name, value, (count, *self._reset_state_shapes[name]))
         rows_per_env = {
             name: None if value is None else per_env_rows(value, env_ids, self.num_envs)
             for name, value in state.items()
@@ -355,11 +355,12 @@ class Simulation:
         root_pose: torch.Tensor | None = None,
         root_vel: torch.Tensor | None = None,
     ) -> None:
-        """Reset the envs of ``env_mask`` (N,) bool to the initial state (or the given one) and re-grasp the object.
+        """Reset the envs of ``env_mask`` (N,) bool to the initial state (or the given one), re-grasp the object if the
+        scene has one, and clear the sensors.
 
         The overrides have one row per env (N, ...); rows of envs outside the mask are ignored. ``root_pose`` is
         relative to each env's origin. The object is placed at the end effector of the new configuration with the
-        gripper target closed ``initial_gripper_squeeze`` past the object's surface. Nothing is read back to the
+        grasp joint's target closed ``initial_gripper_squeeze`` past the object's surface. Nothing is read back to the
         host: the new state is computed for all envs and written where the mask is set, and the solver reset and
         forward kinematics take the mask themselves, so an all-False mask changes nothing.
         """
@@ -369,19 +370,21 @@ class Simulation:
             raise ValueError(f"env_mask must be a ({n},) bool tensor, got {env_mask.dtype} {tuple(env_mask.shape)}")
         state = {"joint_pos": joint_pos, "joint_vel": joint_vel, "root_pose": root_pose, "root_vel": root_vel}
         for name, value in state.items():
-            _check_shape(name, value, (n, *RESET_STATE_SHAPES[name]))
+            _check_shape(name, value, (n, *self._reset_state_shapes[name]))
         q = self._initial_joint_q.clone()
         if joint_pos is not None:
             q[:, self._actuated_coord_slice] = joint_pos
-            q[:, self.mimic_coord] = -joint_pos[:, self._gripper_index]
+            for coord, leader, ratio in self._mimics:
+                q[:, coord] = ratio * joint_pos[:, leader]
+        root = self._root_coord
         if root_pose is not None:
-            q[:, :7] = root_pose
-            q[:, :3] += self.env_origins
+            q[:, root : root + 7] = root_pose
+            q[:, root : root + 3] += self.env_origins
         qd = torch.zeros(n, self.dofs_per_env, device=self.device)
         if joint_vel is not None:
             qd[:, self._actuated_dof_slice] = joint_vel
         if root_vel is not None:
-            qd[:, :6] = root_vel
+            qd[:, self._root_dof : self._root_dof + 6] = root_vel
         selected = env_mask[:, None]
         self._world_mask[:n].copy_(env_mask)
         # Clears MuJoCo's warm start and applied-force buffers, which would carry a NaN past the reset.
@@ -390,18 +393,18 @@ class Simulation:
         assign_where(self._joint_qd, env_mask, qd)
         self._fk_mask.view(n, -1).copy_(selected.expand(n, self._fk_mask.numel() // n))
         newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
-        object_q = self._joint_q[:, self.object_coord : self.object_coord + 7]
-        assign_where(object_q, env_mask, self.data.body_pose[:, self.ee_body])
-        self._joint_qd[:, self.object_dof :].masked_fill_(selected, 0.0)
-        newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
         target = q[:, self._actuated_coord_slice].clone()
-        target[:, self._gripper_index] = self.default_joint_pos[self._gripper_index]
+        if self.object_body is not None:
+            object_q = self._joint_q[:, self._object_coord : self._object_coord + 7]
+            assign_where(object_q, env_mask, self.data.body_pose[:, self.ee_body])
+            self._joint_qd[:, self._object_dof : self._object_dof + 6].masked_fill_(selected, 0.0)
+            newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
+            target[:, self._grasp_index] = self.default_joint_pos[self._grasp_index]
+            self.data.object_wrench.masked_fill_(selected, 0.0)
         assign_where(self.data.joint_target, env_mask, target)
-        self.data.object_wrench.masked_fill_(selected, 0.0)
-        self.data.contact_force.masked_fill_(selected[:, :, None], 0.0)
         self.data.joint_torque.masked_fill_(selected, 0.0)  # MuJoCo's last forces, possibly NaN; recomputed next step
-        if self.tactile is not None:
-            self.tactile.sensor.reset(env_mask)
+        for sensor in self.sensors.values():
+            sensor.reset(env_mask)
 
     # ------------------------------------------------------------------ per-env randomisation
     def mark_model_changed(self, flags: int) -> None:
@@ -432,16 +435,20 @@ class Simulation:
     def env_shapes(self, names: tuple[str, ...], env_ids: torch.Tensor) -> torch.Tensor:
         """(len(env_ids), len(names)) model shape indices of the named shapes in each of ``env_ids``."""
         if names not in self._local_shapes:
+            unknown = [name for name in names if name not in self.shape_names]
+            if unknown:
+                raise ValueError(f"shapes {unknown} are unknown; allowed: {self.shape_names}")
             self._local_shapes[names] = torch.tensor([self.shape_names.index(n) for n in names], device=self.device)
-        return env_ids[:, None] * self._shapes_per_env + self._local_shapes[names][None]
+        return env_ids[:, None] * self.shapes_per_env + self._local_shapes[names][None]
 
     def set_friction(self, envs: torch.Tensor, group: str, mu: torch.Tensor) -> None:
-        """Per-env sliding friction of the feet (``"ground"``: feet outrank the ground plane in MuJoCo's contact
-        priority, so their coefficient is the foot-ground one) or of the pads (``"gripper"``).
+        """Per-env sliding friction of one of the robot's ``shape_groups`` (the Go2's ``"ground"`` group holds the
+        feet: they outrank the ground plane in MuJoCo's contact priority, so their coefficient is the foot-ground
+        one).
 
         ``envs`` is an (N,) bool mask with ``mu`` (N,), or an index tensor with one ``mu`` per index; the other envs
         keep their values bit for bit. So are the other setters'."""
-        groups = {"ground": go2_wx250s.FOOT_GEOMS, "gripper": go2_wx250s.PAD_GEOMS}
+        groups = self.cfg.robot.shape_groups
         if group not in groups:
             raise ValueError(f"friction group {group!r} is unknown; allowed: {sorted(groups)}")
         mask, mu = self._selection(envs, mu)
@@ -470,14 +477,12 @@ class Simulation:
         self.mark_model_changed(newton.ModelFlags.BODY_INERTIAL_PROPERTIES)
 
     def set_pd_gain_scale(self, envs: torch.Tensor, joint_group: str, scale: torch.Tensor) -> None:
-        """Scale the nominal PD stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``) per env."""
-        groups = {"legs": slice(0, 12), "arm": slice(12, 18), "gripper": slice(18, 19)}
-        if joint_group not in groups:
-            raise ValueError(f"joint group {joint_group!r} is unknown; allowed: {sorted(groups)}")
+        """Scale the nominal PD stiffness and damping of one of the robot's actuator groups (e.g. ``legs``) per env."""
+        columns = self.joint_index(self.cfg.robot.group_joints(joint_group))
         mask, scale = self._selection(envs, scale)
         dofs = self._every_env(
             ("dofs", joint_group),
-            lambda: self._all_envs[:, None] * self.dofs_per_env + self.actuated_dofs[groups[joint_group]][None],
+            lambda: self._all_envs[:, None] * self.dofs_per_env + self.actuated_dofs[columns][None],
         )
         for key, array in (("ke", self._target_ke), ("kd", self._target_kd)):
             array[dofs] = torch.where(mask[:, None], self._nominal[key][dofs] * scale.float()[:, None], array[dofs])
@@ -487,11 +492,10 @@ class Simulation:
 
     def randomize_tactile(self, envs: torch.Tensor | None = None, generator: torch.Generator | None = None) -> None:
         """Draw each env's pad stiffness and penetration allowance and apply the stiffness to the pad contacts."""
-        if self.tactile is None:
-            raise RuntimeError("this scene has no tactile sensor (SceneCfg.tactile is None)")
-        mask = as_env_mask(envs, self.num_envs, self.device)
-        self.tactile.sensor.randomize(mask, generator)
-        self.tactile.apply_pad_stiffness(self, mask)
+        tactile = self.tactile
+        if tactile is None:
+            raise RuntimeError("this scene has no tactile sensor (no TactileArrayCfg in SceneCfg.sensors)")
+        tactile.randomize(self, as_env_mask(envs, self.num_envs, self.device), generator)
 
     def _every_env(self, key: tuple[str, str], build: Callable[[], torch.Tensor]) -> torch.Tensor:
         """An (N, k) model index tensor of every env, built once per key: the setters run on every step on CUDA."""
@@ -523,3 +527,4 @@ def apply_object_wrench(
 def _check_shape(name: str, value: torch.Tensor | None, shape: tuple[int, ...]) -> None:
     if value is not None and tuple(value.shape) != shape:
         raise ValueError(f"{name} has shape {tuple(value.shape)}; expected {shape}")
+

@@ -1,18 +1,19 @@
-"""Feeds the tactile sensor from the simulation inside the captured graph.
+"""The tactile arrays as a scene sensor, fed from the simulation inside the captured graph.
 
-The kernel gathers, from the *current* substep's state, the two tactile-site poses and velocities and the object's
-pose and velocity into fixed buffers, so ``TactileSensor.update`` reads the same addresses on every graph replay.
-Newton's ``body_qd`` holds the COM's linear velocity; the sensor wants each frame origin's, hence the lever arm.
+Newton's ``body_qd`` holds the COM's linear velocity; the tactile model wants each frame origin's, hence the lever arm
+in ``_frame_velocity``.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 import torch
 import warp as wp
 
 import newton
-from tac_loco.robots import go2_wx250s
 from tac_loco.sim.objects import ObjectCfg, strawberry_mesh
+from tac_loco.sim.sensors import Sensor, SensorCfg
 from tac_loco.tactile import NUM_FINGERS, TactileSensor, TactileSensorCfg, shape_id
 
 
@@ -58,35 +59,65 @@ def pad_solref_timeconst(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal
     return (nominal * torch.sqrt(cfg.reference_stiffness / stiffness)).clamp_min(2.0 * physics_dt)
 
 
-class TactileBridge:
-    """Owns the sensor, its input buffers and the object's SDF description for one simulation."""
+@dataclass(kw_only=True)
+class TactileArrayCfg(SensorCfg):
+    """Two taxel arrays at the pad sites, reading the grasped object's SDF; ``tactile`` is the sensor model."""
 
-    def __init__(self, sim, cfg: TactileSensorCfg, object_cfg: ObjectCfg) -> None:
+    tactile: TactileSensorCfg = field(default_factory=TactileSensorCfg)
+    sites: tuple[str, str]
+    """MJCF sites of the left and right pad faces (+z the face normal toward the object)."""
+    pad_shapes: tuple[str, str]
+    """The pads' collision shapes, whose MuJoCo contact stiffness follows the randomised pad stiffness."""
+
+    def __post_init__(self) -> None:
+        if self.update_period is None:
+            self.update_period = self.tactile.update_period
+
+    def build(self, name: str, sim) -> TactileArraySensor:
+        return TactileArraySensor(name, self, sim)
+
+
+class TactileArraySensor(Sensor):
+    """``data`` (N, 2, 12, 32): the raw pad maps; ``sensor`` is the tactile model (normalisation, randomisation).
+
+    The gather kernel copies, from the *current* substep's state, the two site poses and velocities and the object's
+    pose and velocity into fixed buffers, so ``TactileSensor.update`` reads the same addresses on every replay."""
+
+    def __init__(self, name: str, cfg: TactileArrayCfg, sim) -> None:
+        if cfg.update_period != cfg.tactile.update_period:
+            raise ValueError(
+                f"sensor {name!r}: update_period={cfg.update_period} disagrees with tactile.update_period="
+                f"{cfg.tactile.update_period}"
+            )
+        super().__init__(name, cfg, sim)
+        object_cfg = sim.cfg.object
+        if object_cfg is None:
+            raise ValueError(f"sensor {name!r}: a tactile array needs an object in the scene (SceneCfg.object)")
         n, device = sim.num_envs, sim.device
         meshes = []
         if object_cfg.shape == "mesh":
             vertices, faces = strawberry_mesh(object_cfg.size[0])
-            meshes.append(wp.Mesh(points=wp.array(vertices, dtype=wp.vec3, device=device),
-                                  indices=wp.array(faces.ravel(), dtype=wp.int32, device=device)))  # fmt: skip
-        self.sensor = TactileSensor(cfg, n, device, meshes=meshes)
-        self.substeps_per_update = self.sensor.decimation(sim.physics_dt)
-        if sim.decimation % self.substeps_per_update != 0:
-            raise ValueError(
-                f"tactile.update_period={cfg.update_period} s must divide the control step "
-                f"({sim.decimation} x {sim.physics_dt} s) into whole sensor updates"
-            )
+            points = wp.array(vertices, dtype=wp.vec3, device=device)
+            meshes.append(wp.Mesh(points=points, indices=wp.array(faces.ravel(), dtype=wp.int32, device=device)))
+        self.sensor = TactileSensor(cfg.tactile, n, device, meshes=meshes)
         self.sensor_pose = torch.zeros(n, NUM_FINGERS, 7, device=device)
         self.sensor_vel = torch.zeros(n, NUM_FINGERS, 6, device=device)
         self.object_pose = torch.zeros(n, 7, device=device)
         self.object_vel = torch.zeros(n, 6, device=device)
-        self._finger_bodies = wp.from_torch(sim.pad_bodies.to(torch.int32))
-        self._site_offsets = wp.from_torch(sim.site_offsets.contiguous(), dtype=wp.transform)
+        bodies, offsets = sim.site_frames(cfg.sites)
+        self._finger_bodies = wp.from_torch(bodies.to(torch.int32))
+        self._site_offsets = wp.from_torch(offsets.contiguous(), dtype=wp.transform)
+        self._object_body = sim.object_body
         self.shape_ids = torch.full((n,), shape_id(object_cfg.shape), dtype=torch.int32, device=device)
         self.shape_params = torch.tensor([_sdf_params(object_cfg)], device=device).repeat(n, 1)
         self.mesh_ids = torch.zeros(n, dtype=torch.int32, device=device) if meshes else None
-        self._pad_shapes = sim.env_shapes(go2_wx250s.PAD_GEOMS, torch.arange(n, device=device))  # (N, 2)
+        self._pad_shapes = sim.env_shapes(cfg.pad_shapes, torch.arange(n, device=device))  # (N, 2)
         self._nominal_timeconst = float(sim.model.mujoco.solref.numpy()[int(self._pad_shapes[0, 0])][0])
         self._solref = wp.to_torch(sim.model.mujoco.solref)
+
+    @property
+    def data(self) -> torch.Tensor:
+        return self.sensor.forces
 
     def update(self, sim) -> None:
         """Gather the inputs from ``sim.state`` and recompute the raw maps (Warp launches only)."""
@@ -100,8 +131,8 @@ class TactileBridge:
                 sim.bodies_per_env,
                 self._finger_bodies,
                 self._site_offsets,
-                sim.object_body,
-            ],  # fmt: skip
+                self._object_body,
+            ],
             outputs=[
                 wp.from_torch(self.sensor_pose, dtype=wp.transform),
                 wp.from_torch(self.sensor_vel, dtype=wp.spatial_vector),
@@ -110,16 +141,21 @@ class TactileBridge:
             ],
             device=sim.device,
         )
-        self.sensor.update(
-            self.sensor_pose, self.sensor_vel, self.object_pose, self.object_vel, self.shape_ids, self.shape_params,
-            self.mesh_ids,
-        )  # fmt: skip
+        inputs = (self.sensor_pose, self.sensor_vel, self.object_pose, self.object_vel)
+        self.sensor.update(*inputs, self.shape_ids, self.shape_params, self.mesh_ids)
 
-    def apply_pad_stiffness(self, sim, env_mask: torch.Tensor) -> None:
-        """Write the sensor's pad stiffness into the pads' MuJoCo contact time constant for the envs of
-        ``env_mask`` (N,) bool; the other envs keep theirs bit for bit."""
-        cfg = self.sensor.cfg
-        timeconst = pad_solref_timeconst(self.sensor.stiffness, cfg, self._nominal_timeconst, sim.physics_dt)
+    def normalized(self, generator: torch.Generator | None = None) -> torch.Tensor:
+        """(N, 768) the normalised maps with the model's noise and dropout (``TactileSensor.normalized``)."""
+        return self.sensor.normalized(generator)
+
+    def reset(self, env_mask: torch.Tensor) -> None:
+        self.sensor.reset(env_mask)
+
+    def randomize(self, sim, env_mask: torch.Tensor, generator: torch.Generator | None = None) -> None:
+        """Draw the pad stiffness and penetration allowance of the envs of ``env_mask`` and apply the stiffness to
+        the pads' MuJoCo contacts; the other envs keep theirs bit for bit."""
+        self.sensor.randomize(env_mask, generator)
+        timeconst = pad_solref_timeconst(self.sensor.stiffness, self.sensor.cfg, self._nominal_timeconst, sim.physics_dt)
         shapes = self._pad_shapes.flatten()
         current = self._solref[shapes, 0].view(sim.num_envs, NUM_FINGERS)
         new = torch.where(env_mask[:, None], timeconst[:, None], current)

@@ -59,7 +59,7 @@ def _slab_mesh(xs: np.ndarray, top_z: np.ndarray, width: float, thickness: float
         np.hstack([bl, br1, bl1]), np.hstack([bl, br, br1]),  # bottom (-z)
         np.hstack([tl, bl, bl1]), np.hstack([tl, bl1, tl1]),  # side -y
         np.hstack([tr, tr1, br1]), np.hstack([tr, br1, br]),  # side +y
-    ]  # fmt: skip
+    ]
     last = 4 * (len(xs) - 1)
     caps = np.array([[0, 1, 3], [0, 3, 2], [last, last + 2, last + 3], [last, last + 3, last + 1]])
     return verts.astype(np.float32), np.vstack([*faces, caps]).astype(np.int32)

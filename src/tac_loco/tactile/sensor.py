@@ -108,7 +108,7 @@ class TactileSensor:
         """Penetration allowance per env (m): a taxel reads contact once the object is this close."""
         self._no_mesh = torch.full((num_envs,), -1, dtype=torch.int32, device=self.device)
         self._mesh_grids, self._mesh_samples = build_mesh_grids(meshes, cfg.mesh_voxel_size, cfg.mesh_padding,
-                                                               self._wp_device)  # fmt: skip
+                                                               self._wp_device)
         self._forces_wp = wp.from_torch(self.forces.view(num_envs, NUM_FINGERS, NUM_TAXELS))
 
     def decimation(self, physics_dt: float) -> int:
@@ -235,7 +235,7 @@ def build_mesh_grids(
     for mesh, grid in zip(meshes, grids):
         diagonal = float(np.linalg.norm(np.array(grid.dims) * voxel_size))
         wp.launch(mesh_grid_samples, dim=tuple(grid.dims), inputs=[mesh.id, grid, diagonal], outputs=[samples],
-                  device=device)  # fmt: skip
+                  device=device)
     return wp.array(grids, dtype=MeshGrid, device=device), samples
 
 

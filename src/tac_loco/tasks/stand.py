@@ -39,10 +39,10 @@ def _proprio_terms() -> dict[str, ObservationTermCfg]:
 
 
 def stand_env_cfg() -> ManagerBasedRlEnvCfg:
-    from tac_loco.sim import SceneCfg  # lazily: registering task ids must not need the simulation
+    from tac_loco.robots.entities import go2_wx250s_scene_cfg  # lazily: registering task ids must not need the sim
 
     return ManagerBasedRlEnvCfg(
-        scene=SceneCfg(),
+        scene=go2_wx250s_scene_cfg(),
         episode_length_s=10.0,
         actions={
             "legs": ActionTermCfg(joint_names=LEG_JOINTS, scale=0.25),

@@ -34,7 +34,7 @@ def scene_model(object_cfg: ObjectCfg) -> mujoco.MjModel:
         body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="strawberry", rgba=red)
     else:
         kind = {"cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
-                "sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX}[object_cfg.shape]  # fmt: skip
+                "sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "box": mujoco.mjtGeom.mjGEOM_BOX}[object_cfg.shape]
         body.add_geom(type=kind, size=[*object_cfg.size, *([0.0] * (3 - len(object_cfg.size)))], rgba=red)
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], rgba=[0.55, 0.57, 0.6, 1])
     spec.worldbody.add_light(pos=[0, -1, 3], dir=[0, 0.3, -1])

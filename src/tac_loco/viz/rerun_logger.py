@@ -36,7 +36,7 @@ SERIES = (
     "external_force/magnitude", "base_velocity/x", "base_velocity/x_command", "base_velocity/yaw",
     "base_velocity/yaw_command", "ee/x", "ee/y", "ee/z", "ee/x_reference", "ee/y_reference", "ee/z_reference",
     "tactile/sum_left", "tactile/sum_right",
-)  # fmt: skip
+)
 
 
 def open_recording(rrd_path: str | None, spawn: bool, application: str = "tac_loco") -> None:
@@ -129,7 +129,8 @@ class RerunLogger:
     def _series(self) -> dict[str, torch.Tensor]:
         env, data, sim = self.env, self.sim.data, self.sim
         ee_pose = data.body_pose[:, sim.ee_body]
-        pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), data.pad_contact_force)
+        pads = sim.sensor("contact_forces").group("pads")
+        pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), pads)
         relative_velocity = data.object_vel[:, :3] - data.body_vel[:, sim.ee_body, :3]
         velocity_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
         angular_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
@@ -144,7 +145,7 @@ class RerunLogger:
             "base_velocity/x": velocity_body[:, 0],
             "base_velocity/yaw": angular_body[:, 2],
             "ee/x": ee_body[:, 0], "ee/y": ee_body[:, 1], "ee/z": ee_body[:, 2],
-        }  # fmt: skip
+        }
         commands = env.command_manager.term_names
         if "base_velocity" in commands:
             command = env.command_manager.get_command("base_velocity")
@@ -217,7 +218,7 @@ def _primitive(geo_type: int, scale: np.ndarray, body: str, source: object):
     if geo_type == int(newton.GeoType.MESH):
         vertices = np.asarray(source.vertices) * scale
         return rr.Mesh3D(vertex_positions=vertices, triangle_indices=np.asarray(source.indices).reshape(-1, 3),
-                         albedo_factor=color[0])  # fmt: skip
+                         albedo_factor=color[0])
     return None
 
 

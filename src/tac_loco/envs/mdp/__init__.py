@@ -1,6 +1,6 @@
 """Reusable term functions and classes (the MDP building blocks tasks are declared from)."""
 
-from tac_loco.envs.mdp.commands import UniformVelocityCommand
+from tac_loco.envs.mdp.commands import UniformPlanarVelocityCommand, UniformVelocityCommand
 from tac_loco.envs.mdp.events import (
     randomize_body_mass,
     randomize_friction,
@@ -11,6 +11,7 @@ from tac_loco.envs.mdp.observations import (
     base_ang_vel,
     base_height,
     base_lin_vel,
+    contact_forces,
     foot_contact,
     generated_command,
     joint_pos_rel,
@@ -20,27 +21,39 @@ from tac_loco.envs.mdp.observations import (
     projected_gravity,
 )
 from tac_loco.envs.mdp.rewards import (
+    FeetAirTimeReward,
+    JointAccelerationL2,
     action_rate_l2,
+    ang_vel_xy_l2,
     base_height_l2,
     flat_orientation_l2,
     is_alive,
     joint_deviation_l1,
     joint_torques_l2,
+    lin_vel_z_l2,
+    track_ang_vel_z_exp,
+    track_lin_vel_xy_exp,
     track_velocity_command_exp,
 )
-from tac_loco.envs.mdp.terminations import base_height_below, time_out
+from tac_loco.envs.mdp.terminations import base_height_below, illegal_contact, time_out
 
 __all__ = [
+    "FeetAirTimeReward",
+    "JointAccelerationL2",
+    "UniformPlanarVelocityCommand",
     "UniformVelocityCommand",
     "action_rate_l2",
+    "ang_vel_xy_l2",
     "base_ang_vel",
     "base_height",
     "base_height_below",
     "base_height_l2",
     "base_lin_vel",
+    "contact_forces",
     "flat_orientation_l2",
     "foot_contact",
     "generated_command",
+    "illegal_contact",
     "is_alive",
     "joint_deviation_l1",
     "joint_pos_rel",
@@ -48,11 +61,14 @@ __all__ = [
     "joint_torques_l2",
     "joint_vel",
     "last_action",
+    "lin_vel_z_l2",
     "projected_gravity",
     "randomize_body_mass",
     "randomize_friction",
     "randomize_pd_gains",
     "reset_joints_around_default",
     "time_out",
+    "track_ang_vel_z_exp",
+    "track_lin_vel_xy_exp",
     "track_velocity_command_exp",
 ]

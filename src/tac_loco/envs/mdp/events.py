@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING
 import torch
 
 from tac_loco.managers import joint_index
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -25,10 +24,11 @@ def reset_joints_around_default(
     env_mask: torch.Tensor,
     position_range: tuple[float, float],
     velocity_range: tuple[float, float],
-    joint_names: tuple[str, ...] = ACTUATED_JOINTS,
+    joint_names: tuple[str, ...] | None = None,
 ) -> dict[str, torch.Tensor]:
-    """Default pose plus uniform offsets on ``joint_names`` (clamped to the limits), uniform velocities there."""
-    sim, index, count = env.sim, joint_index(joint_names, env.device), env.num_envs
+    """Default pose plus uniform offsets on ``joint_names`` (None: all; clamped to the limits), uniform velocities
+    there."""
+    sim, index, count = env.sim, joint_index(env, joint_names), env.num_envs
     joint_pos = sim.default_joint_pos.expand(count, -1).clone()
     joint_vel = torch.zeros_like(joint_pos)
     selected = joint_pos[:, index]
@@ -41,7 +41,7 @@ def reset_joints_around_default(
 def randomize_friction(
     env: ManagerBasedRlEnv, env_mask: torch.Tensor, group: str, mu_range: tuple[float, float]
 ) -> None:
-    """Friction coefficient of a contact group (``ground`` or ``gripper``), one draw per env."""
+    """Friction coefficient of one of the robot's shape groups (e.g. ``ground``: the feet), one draw per env."""
     env.sim.set_friction(env_mask, group, _uniform(mu_range, (env.num_envs,), env.device))
 
 
@@ -56,5 +56,5 @@ def randomize_body_mass(
 def randomize_pd_gains(
     env: ManagerBasedRlEnv, env_mask: torch.Tensor, joint_group: str, scale_range: tuple[float, float]
 ) -> None:
-    """One multiplier of the nominal stiffness and damping of a joint group (``legs``, ``arm``, ``gripper``)."""
+    """One multiplier of the nominal stiffness and damping of one of the robot's actuator groups (e.g. ``legs``)."""
     env.sim.set_pd_gain_scale(env_mask, joint_group, _uniform(scale_range, (env.num_envs,), env.device))

@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING
 import torch
 
 from tac_loco.managers import joint_index
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 from tac_loco.utils.math import quat_apply_inverse
 
 if TYPE_CHECKING:
@@ -47,18 +46,18 @@ def base_height(env: ManagerBasedRlEnv) -> torch.Tensor:
     return env.sim.data.root_pose[:, 2:3]
 
 
-def joint_pos_rel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
-    """Joint positions relative to the default pose."""
-    index = joint_index(joint_names, env.device)
+def joint_pos_rel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] | None = None) -> torch.Tensor:
+    """Joint positions relative to the default pose; ``joint_names`` None: every actuated joint (so below)."""
+    index = joint_index(env, joint_names)
     return env.sim.data.joint_pos[:, index] - env.sim.default_joint_pos[index]
 
 
-def joint_vel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
-    return env.sim.data.joint_vel[:, joint_index(joint_names, env.device)]
+def joint_vel(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] | None = None) -> torch.Tensor:
+    return env.sim.data.joint_vel[:, joint_index(env, joint_names)]
 
 
-def joint_torque(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = ACTUATED_JOINTS) -> torch.Tensor:
-    return env.sim.data.joint_torque[:, joint_index(joint_names, env.device)]
+def joint_torque(env: ManagerBasedRlEnv, joint_names: tuple[str, ...] | None = None) -> torch.Tensor:
+    return env.sim.data.joint_torque[:, joint_index(env, joint_names)]
 
 
 def last_action(env: ManagerBasedRlEnv, action_term: str | None = None) -> torch.Tensor:
@@ -71,9 +70,18 @@ def generated_command(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor
     return env.command_manager.get_command(command_name)
 
 
-def foot_contact(env: ManagerBasedRlEnv, threshold: float = 1.0) -> torch.Tensor:
-    """1 for each foot whose contact force exceeds ``threshold`` newtons, else 0; (num_envs, 4)."""
-    return (env.sim.data.foot_contact_force.norm(dim=-1) > threshold).float()
+def contact_forces(env: ManagerBasedRlEnv, sensor: str = "contact_forces", group: str | None = None) -> torch.Tensor:
+    """(num_envs, k, 3) world-frame contact forces (N) of a contact sensor: a named slot group or every slot."""
+    contact = env.sim.sensor(sensor)
+    return contact.data if group is None else contact.group(group)
+
+
+def foot_contact(
+    env: ManagerBasedRlEnv, threshold: float = 1.0, sensor: str = "contact_forces", group: str = "feet"
+) -> torch.Tensor:
+    """1 for each foot (a slot of the sensor's ``group``) whose contact force exceeds ``threshold`` newtons, else 0;
+    (num_envs, num_feet)."""
+    return (contact_forces(env, sensor, group).norm(dim=-1) > threshold).float()
 
 
 @functools.cache

@@ -17,3 +17,11 @@ def time_out(env: ManagerBasedRlEnv) -> torch.Tensor:
 
 def base_height_below(env: ManagerBasedRlEnv, min_height: float) -> torch.Tensor:
     return env.sim.data.root_pose[:, 2] < min_height
+
+
+def illegal_contact(
+    env: ManagerBasedRlEnv, slot: str, threshold: float = 1.0, sensor: str = "contact_forces"
+) -> torch.Tensor:
+    """A contact sensor slot (e.g. the trunk against the ground) carries more than ``threshold`` newtons."""
+    contacts = env.sim.sensor(sensor)
+    return contacts.data[:, contacts.slot(slot)].norm(dim=1) > threshold

@@ -1,6 +1,7 @@
 """The TAC-LOCO task: tactile-informed loco-manipulation of a grasped object under a pulling force."""
 
 import functools
+from typing import Any
 
 from tac_loco.envs import register_task
 from tac_loco.tasks.tac_loco.env_cfg import TASK_IDS, TacLocoTaskCfg, tac_loco_env_cfg, variant_cfg
@@ -10,7 +11,16 @@ def _factory(variant: str):
     return tac_loco_env_cfg(variant_cfg(variant))
 
 
-for _variant, _task_id in TASK_IDS.items():
-    register_task(_task_id, functools.partial(_factory, _variant))
+def tac_loco_rl_cfg(env: Any, **run: Any) -> dict[str, Any]:
+    """The paper's two-stream PPO config, shaped by the env: a tactile branch when the env observes the tactile
+    group, a gripper output when it has a gripper action term; ``run`` holds the runner settings."""
+    from tac_loco.rl import tac_loco_train_cfg  # lazily: registering ids must not import the learner
 
-__all__ = ["TASK_IDS", "TacLocoTaskCfg", "tac_loco_env_cfg", "variant_cfg"]
+    tactile = "tactile" in env.get_observations()
+    return tac_loco_train_cfg(tactile=tactile, gripper="gripper" in env.action_manager.term_dims, **run)
+
+
+for _variant, _task_id in TASK_IDS.items():
+    register_task(_task_id, functools.partial(_factory, _variant), tac_loco_rl_cfg)
+
+__all__ = ["TASK_IDS", "TacLocoTaskCfg", "tac_loco_env_cfg", "tac_loco_rl_cfg", "variant_cfg"]

@@ -82,12 +82,10 @@ class TacLocoTaskCfg:
 
 
 def tac_loco_env_cfg(task: TacLocoTaskCfg | None = None) -> ManagerBasedRlEnvCfg:
-    from tac_loco.sim import SceneCfg  # lazily: registering ids must not import the simulation
+    from tac_loco.robots.entities import go2_wx250s_scene_cfg  # lazily: registering ids must not import the sim
 
     task = task or TacLocoTaskCfg()
-    scene = SceneCfg(num_envs=task.num_envs)
-    if not task.tactile:
-        scene.tactile = None
+    scene = go2_wx250s_scene_cfg(tactile=task.tactile, num_envs=task.num_envs)
     actions = {
         "legs": ActionTermCfg(joint_names=LEG_JOINTS, scale=0.25),
         "arm": ActionTermCfg(joint_names=ARM_JOINTS, scale=0.25),
@@ -148,35 +146,35 @@ def _events(task: TacLocoTaskCfg) -> dict[str, EventTermCfg]:
             mode="reset",
             params={"group": "ground", "static_range": task.ground_static_friction,
                     "dynamic_range": task.ground_dynamic_friction},
-        ),  # fmt: skip
+        ),
         "gripper_friction": EventTermCfg(
             func=events.randomize_static_dynamic_friction,
             mode="reset",
             params={"group": "gripper", "static_range": task.gripper_static_friction,
                     "dynamic_range": task.gripper_dynamic_friction},
-        ),  # fmt: skip
+        ),
         "body_mass": EventTermCfg(
             func=generic.randomize_body_mass, mode="startup",
             params={"body": TRUNK_BODY, "delta_range": task.body_mass_offset},
-        ),  # fmt: skip
+        ),
         "ee_mass": EventTermCfg(
             func=generic.randomize_body_mass, mode="startup",
             params={"body": EE_BODY, "delta_range": task.ee_mass_offset},
-        ),  # fmt: skip
+        ),
         "leg_gains": EventTermCfg(
             func=generic.randomize_pd_gains, mode="reset",
             params={"joint_group": "legs", "scale_range": task.leg_gain_scale},
-        ),  # fmt: skip
+        ),
         "arm_gains": EventTermCfg(
             func=generic.randomize_pd_gains, mode="reset",
             params={"joint_group": "arm", "scale_range": task.arm_gain_scale},
-        ),  # fmt: skip
+        ),
         "object_pull": EventTermCfg(
             func=external_force.ObjectPullForce,
             mode="reset",
             params={"stiffness_range": task.pull_stiffness, "damping_range": task.pull_damping,
                     "threshold_range": task.pull_threshold},
-        ),  # fmt: skip
+        ),
     }
     if task.tactile:
         reset["tactile"] = EventTermCfg(func=events.randomize_tactile, mode="reset")

@@ -91,7 +91,7 @@ class ObjectPullForce:
                 ("needs_anchor", self._needs_anchor, wp.int32), ("released", self._released, wp.int32),
                 ("force", self.force, wp.vec3),
             )
-        }  # fmt: skip
+        }
         env.sim.add_substep_callback(
             self._apply, state=(self.anchor, self._needs_anchor, self._released, self.force)
         )
@@ -108,7 +108,7 @@ class ObjectPullForce:
             inputs=[
                 sim.state.body_q, sim.state.body_qd, sim.object_body, sim.bodies_per_env, w["stiffness"],
                 w["damping"], w["threshold"], w["anchor"], w["needs_anchor"], w["released"],
-            ],  # fmt: skip
+            ],
             outputs=[w["force"], sim.object_wrench_array],
             device=sim.device,
         )

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.envs.mdp.observations import contact_forces
+
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
@@ -53,7 +55,7 @@ class FootTimers:
             return
         self._updated_at = self.env.common_step_counter
         dt = self.env.step_dt
-        contact = self.env.sim.data.foot_contact_force.norm(dim=-1) > self.threshold
+        contact = contact_forces(self.env, group="feet").norm(dim=-1) > self.threshold
         self.touchdown = contact & (self.air_time > 0.0)
         self.last_air_time = torch.where(self.touchdown, self.air_time + dt, self.last_air_time)
         self.air_time = torch.where(contact, 0.0, self.air_time + dt)

@@ -11,7 +11,9 @@ from typing import TYPE_CHECKING
 import torch
 import warp as wp
 
+from tac_loco.envs.mdp.observations import contact_forces
 from tac_loco.managers import ObservationTermCfg
+from tac_loco.robots.go2_wx250s import TACTILE_SITES
 from tac_loco.utils.math import frame_relative_position, quat_apply_inverse, quat_mul
 
 if TYPE_CHECKING:
@@ -64,14 +66,14 @@ def grasp_forces(env: ManagerBasedRlEnv) -> torch.Tensor:
 
     The simulation reports the force on each pad, so the force on the object is its negative (Newton's third law).
     """
-    site = env.sim.tactile_site_pose()
-    local = quat_apply_inverse(site[..., 3:7], -env.sim.data.pad_contact_force)
+    site = env.sim.site_pose(TACTILE_SITES)
+    local = quat_apply_inverse(site[..., 3:7], -contact_forces(env, group="pads"))
     return local.roll(1, dims=-1).reshape(env.num_envs, 6)  # (x, y, z) -> (z, x, y) without a host index
 
 
-def tactile_maps(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """(N, 768) the two normalised 12 x 32 pad maps (the sensor draws its own noise and dropout)."""
-    return env.sim.tactile.sensor.normalized()
+def tactile_maps(env: ManagerBasedRlEnv, sensor: str = "tactile") -> torch.Tensor:
+    """(N, 768) the two normalised 12 x 32 pad maps of a tactile sensor (it draws its own noise and dropout)."""
+    return env.sim.sensor(sensor).normalized()
 
 
 class BodyMass:

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
-from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
+from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel, contact_forces
 from tac_loco.managers import RewardTermCfg, joint_index
 from tac_loco.robots.go2_wx250s import LEG_JOINTS
 from tac_loco.tasks.tac_loco.mdp.foot_timers import FootTimers
@@ -43,7 +43,7 @@ def object_slip(env: ManagerBasedRlEnv, velocity: float) -> torch.Tensor:
 
 def grasp_force_norm(env: ManagerBasedRlEnv) -> torch.Tensor:
     """sum over the two pads of ||F_b||, the contact force on each pad."""
-    return env.sim.data.pad_contact_force.norm(dim=-1).sum(dim=1)
+    return contact_forces(env, group="pads").norm(dim=-1).sum(dim=1)
 
 
 def ee_position_exp(env: ManagerBasedRlEnv, command_name: str, sigma: float) -> torch.Tensor:
@@ -98,7 +98,7 @@ def ang_vel_xy_l2(env: ManagerBasedRlEnv) -> torch.Tensor:
 
 def feet_contact_force_min(env: ManagerBasedRlEnv, force_cap: float) -> torch.Tensor:
     """clip(min_i ||F_i||, 0, F_c): rewards every foot carrying at least F_c."""
-    return env.sim.data.foot_contact_force.norm(dim=-1).amin(dim=1).clamp(0.0, force_cap)
+    return contact_forces(env, group="feet").norm(dim=-1).amin(dim=1).clamp(0.0, force_cap)
 
 
 class JointAccelerationL2:
@@ -109,7 +109,7 @@ class JointAccelerationL2:
     """
 
     def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
-        self._index = joint_index(tuple(cfg.params.get("joint_names", LEG_JOINTS)), env.device)
+        self._index = joint_index(env, cfg.params.get("joint_names", LEG_JOINTS))
         self._previous = env.sim.data.joint_vel[:, self._index].clone()
         self._env = env
 

@@ -13,7 +13,6 @@ import torch
 
 from tac_loco.envs.mdp.observations import projected_gravity
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
-from tac_loco.sim.contact_forces import CONTACT_SLOTS
 from tac_loco.utils.masked import assign_where, masked_mean
 from tac_loco.utils.math import frame_relative_position
 
@@ -22,7 +21,6 @@ if TYPE_CHECKING:
     from tac_loco.managers import TerminationTermCfg
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
-TRUNK_SLOT = CONTACT_SLOTS.index("trunk")
 METRICS = ("success", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
 """The per-episode grasp metrics, logged as ``Metrics/object_lost/<name>`` and kept per env in ``last_episode``."""
 
@@ -36,8 +34,8 @@ def robot_fallen(
     env: ManagerBasedRlEnv, min_height: float, max_tilt_cos: float, contact_threshold: float
 ) -> torch.Tensor:
     """Trunk or arm touching the ground, trunk below ``min_height``, or tilted past acos(``max_tilt_cos``)."""
-    data = env.sim.data
-    trunk_contact = data.contact_force[:, TRUNK_SLOT].norm(dim=1) > contact_threshold
+    data, contacts = env.sim.data, env.sim.sensor("contact_forces")
+    trunk_contact = contacts.data[:, contacts.slot("trunk")].norm(dim=1) > contact_threshold
     too_low = data.root_pose[:, 2] < min_height
     tilted = -projected_gravity(env)[:, 2] < max_tilt_cos
     return trunk_contact | too_low | tilted
@@ -72,7 +70,7 @@ class GraspMonitor:
         self.lost |= newly_lost
         self.time_since_loss = torch.where(self.lost, self.time_since_loss + env.step_dt, self.time_since_loss)
         held = ~self.lost
-        force = 0.5 * data.pad_contact_force.norm(dim=-1).sum(dim=1)
+        force = 0.5 * env.sim.sensor("contact_forces").group("pads").norm(dim=-1).sum(dim=1)
         self._force_sum += torch.where(held, force, 0.0)
         self._width_sum += torch.where(held, 2.0 * data.joint_pos[:, GRIPPER], 0.0)
         self._steps += held.float()
