@@ -50,7 +50,7 @@ class PhysicsCfg:
 class SceneCfg:
     """Everything needed to build the simulation: how many worlds, where, which robot, what in the hand, which sensors.
 
-    A robot module fills it (e.g. ``tac_loco.robots.scenes.go2_wx250s_scene_cfg``); nothing here names a robot."""
+    A robot module fills it (``tac_loco.robots.entities``); nothing in the generic layers names a robot."""
 
     robot: ArticulationCfg
     num_envs: int = 1

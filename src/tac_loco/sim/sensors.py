@@ -163,9 +163,9 @@ class ContactForceSensor(Sensor):
             if slot.shapes is None:
                 for shape in range(shapes_per_env):
                     body = int(shape_body[shape])
-                    if sim.body_names[body] not in slot.exclude_bodies and body not in sim.object_bodies:
-                        if slot_of_shape[shape] < 0 and shape_names[shape] not in named:
-                            slot_of_shape[shape] = index
+                    excluded = sim.body_names[body] in slot.exclude_bodies or body in sim.object_bodies
+                    if not excluded and slot_of_shape[shape] < 0 and shape_names[shape] not in named:
+                        slot_of_shape[shape] = index
         geom_to_shape = sim.solver.mjc_geom_to_newton_shape.numpy()[0]
         slots = np.full(len(geom_to_shape), -1, dtype=np.int32)
         classes = np.full(len(geom_to_shape), -1, dtype=np.int32)

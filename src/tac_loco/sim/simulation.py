@@ -442,9 +442,8 @@ class Simulation:
         return env_ids[:, None] * self.shapes_per_env + self._local_shapes[names][None]
 
     def set_friction(self, envs: torch.Tensor, group: str, mu: torch.Tensor) -> None:
-        """Per-env sliding friction of one of the robot's ``shape_groups`` (the Go2's ``"ground"`` group holds the
-        feet: they outrank the ground plane in MuJoCo's contact priority, so their coefficient is the foot-ground
-        one).
+        """Per-env sliding friction of one of the robot's ``shape_groups`` (a group of feet that outrank the ground
+        plane in MuJoCo's contact priority sets the foot-ground coefficient).
 
         ``envs`` is an (N,) bool mask with ``mu`` (N,), or an index tensor with one ``mu`` per index; the other envs
         keep their values bit for bit. So are the other setters'."""
