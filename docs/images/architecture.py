@@ -1,4 +1,5 @@
-"""Draws docs/images/architecture.png (one ManagerBasedRlEnv.step and the data it moves): python THIS_FILE."""
+"""Draws docs/images/architecture.png (one ManagerBasedRlEnv.step, the data it moves and the scene it is built from):
+python THIS_FILE."""
 
 from pathlib import Path
 
@@ -50,7 +51,7 @@ X, W, H = 0.3, 6.1, 0.95
 steps = [
     (
         "1  ActionManager.process",
-        "legs 12 | arm 6 | gripper 1: clip, x scale, + default pose,\nclamp to limits -> write sim.data.joint_target",
+        "terms (e.g. legs | arm | gripper): clip, x scale, + default\npose, clamp to limits -> write sim.data.joint_target",
     ),
     ("2  Simulation.step()", "one replay of the captured Warp graph (right)"),
     (
@@ -63,7 +64,7 @@ steps = [
     ),
     (
         "5  reset of done envs",
-        "curriculum -> 'reset' events (state overrides) ->\none sim.reset_envs -> episode logs, buffers cleared",
+        "mask on the device: curriculum -> 'reset' events ->\none sim.reset_masked (sensors too) -> episode logs",
     ),
     ("6  CommandManager.compute", "resample envs whose due step came; update()"),
     ("7  EventManager.apply_interval", "'interval' events on per-env timers"),
@@ -81,7 +82,7 @@ for i, (title, body) in enumerate(steps):
     box(X, y, W, H, title, body, color, edge)
     if i:
         arrow(X + 0.5, ys[i - 1], X + 0.5, y + H)
-arrow(X + 0.5, 9.6, X + 0.5, ys[0] + H, "policy action (N, 19)")
+arrow(X + 0.5, 9.6, X + 0.5, ys[0] + H, "policy action (N, num_actions)")
 
 # The captured graph
 GX, GY, GW, GH = 7.0, 6.0, 6.3, 3.4
@@ -119,31 +120,18 @@ ax.add_patch(
     )
 )
 ax.text(GX + 0.35, GY + 2.18, "repeat decimation (4) times", fontsize=8.5, style="italic", va="top", color="#7a4d00")
-box(
-    GX + 0.4,
-    GY + 1.0,
-    2.6,
-    0.95,
-    "substep callbacks",
-    "Warp kernels, e.g. the\nobject's external force",
-    "#fffaf0",
-    "#a86a00",
-    fs=9,
+box(GX + 0.35, GY + 1.0, 1.75, 0.95, "callbacks", "Warp kernels, e.g.\nthe object's pull", "#fffaf0", "#a86a00", fs=9)
+box(GX + 2.3, GY + 1.0, 1.75, 0.95, "SolverMuJoCo", "PD on targets,\ncontacts, step", "#fffaf0", "#a86a00", fs=9)
+box(GX + 4.25, GY + 1.0, 1.8, 0.95, "sensors due", "update() every k\nsubsteps, by name", "#fffaf0", "#a86a00", fs=9)
+arrow(GX + 2.1, GY + 1.47, GX + 2.3, GY + 1.47, color="#a86a00")
+arrow(GX + 4.05, GY + 1.47, GX + 4.25, GY + 1.47, color="#a86a00")
+ax.text(
+    GX + 0.25,
+    GY + 0.6,
+    "e.g. tactile arrays every 2 substeps (100 Hz), contact forces after\nthe last one; Warp launches only",
+    fontsize=8.3,
+    va="top",
 )
-box(
-    GX + 3.3,
-    GY + 1.0,
-    2.6,
-    0.95,
-    "SolverMuJoCo substep",
-    "PD on joint_target,\ncontacts, integration",
-    "#fffaf0",
-    "#a86a00",
-    fs=9,
-)
-arrow(GX + 3.0, GY + 1.47, GX + 3.3, GY + 1.47, color="#a86a00")
-box(GX + 0.25, GY + 0.12, GW - 0.5, 0.55, "then: contact-force reduction", "", "#ffffff", "#a86a00", fs=9)
-arrow(GX + GW / 2, GY + 0.9, GX + GW / 2, GY + 0.67, color="#a86a00")
 arrow(X + W, ys[1] + H / 2, GX, ys[1] + H / 2 + 0.1, color="#a86a00")
 
 # sim.data
@@ -153,9 +141,9 @@ box(
     6.3,
     1.95,
     "sim.data  (zero-copy torch views of Warp arrays, (N, ...))",
-    "joint_pos / joint_vel / joint_torque   (N, 19)\njoint_target (written by actions)        (N, 19)\n"
-    "root_pose (N, 7)  root_vel (N, 6)  body_pose (N, B, 7)\nobject_pose / object_vel\n"
-    "pad_contact_force (N, 2, 3)  foot_contact_force (N, 4, 3)\n"
+    "joint_pos / joint_vel / joint_torque   (N, J)\njoint_target (written by actions)        (N, J)\n"
+    "root_pose (N, 7)  root_vel (N, 6)  body_pose (N, B, 7)\nobject_pose / object_vel (None without object)\n"
+    "sim.sensor(name).data, e.g. (N, slots, 3), (N, 2, 12, 32)\n"
     "setters: set_friction, set_body_mass_offset, set_pd_gain_scale",
     "#f1e6f7",
     "#6a3d8a",
@@ -164,18 +152,30 @@ arrow(10.1, GY, 10.1, 5.5, "state", color="#6a3d8a")
 ax.text(
     7.1,
     3.4,
-    "terms read these views: func(env, **params);\nevents take env_ids too: func(env, env_ids, **params)",
+    "terms read these views: func(env, **params);\nevents take the reset mask: func(env, env_mask, **params)",
     fontsize=8.3,
     color="#6a3d8a",
     va="top",
 )
 
+# the scene the simulation is built from
+box(
+    7.0,
+    1.95,
+    6.3,
+    1.0,
+    "built once: Simulation(SceneCfg)  (names -> indices)",
+    "robot: ArticulationCfg (MJCF, actuator groups, default pose)\nobject: ObjectCfg | None   sensors: {name: SensorCfg}",
+    "#eef6ee",
+    "#3c7a2e",
+)
+
 # outputs
 box(
     7.0,
-    0.25,
+    0.1,
     6.3,
-    1.75,
+    1.7,
     "returned to rsl_rl (VecEnv)",
     "obs: TensorDict of groups (policy, critic, ...)    [8]\nreward (N,) = sum of groups   dones (N,) bool  [4, 3]\n"
     "extras: time_outs (N,), reward_groups (N, 2)     [3, 4]\n"
