@@ -36,18 +36,18 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--mjw-option", action="append", default=[], metavar="KEY=VALUE", help="mjw_model.opt field")
     args = parser.parse_args(argv)
 
-    from tac_loco.sim import ObjectCfg, PhysicsCfg, SceneCfg, Simulation
-    from tac_loco.tactile import TactileSensorCfg
+    from tac_loco.robots.entities import go2_wx250s_scene_cfg
+    from tac_loco.sim import ObjectCfg, PhysicsCfg, Simulation
 
     wp.config.log_level = wp.LOG_WARNING
     physics = _physics_cfg(PhysicsCfg(use_graph=not args.no_graph), args.physics)
     physics.solver_options = dict(_parse_assignment(item) for item in args.solver_option)
-    cfg = SceneCfg(
+    cfg = go2_wx250s_scene_cfg(
+        tactile=args.tactile,
         num_envs=args.num_envs,
         device=args.device,
         physics=physics,
         object=ObjectCfg(shape=args.object, size=_default_size(args.object)),
-        tactile=TactileSensorCfg() if args.tactile else None,
     )
     start = time.perf_counter()
     sim = Simulation(cfg)

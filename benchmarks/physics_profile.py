@@ -82,12 +82,12 @@ def main(argv: list[str] | None = None) -> dict:
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
 
-    from tac_loco.sim import SceneCfg, Simulation
-    from tac_loco.tactile import TactileSensorCfg
+    from tac_loco.robots.entities import go2_wx250s_scene_cfg
+    from tac_loco.sim import Simulation
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
-        sim = Simulation(SceneCfg(num_envs=args.num_envs, device=args.device, tactile=TactileSensorCfg()))
+        sim = Simulation(go2_wx250s_scene_cfg(num_envs=args.num_envs, device=args.device))
         for _ in range(10):
             sim.step()
         torch.cuda.synchronize()

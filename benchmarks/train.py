@@ -35,15 +35,13 @@ def main(argv: list[str] | None = None) -> dict:
     ranks = torchrun_ranks()
     device = rank_device(args.device, ranks)
 
-    from tac_loco.rl import tac_loco_train_cfg
+    from tac_loco.envs import rl_cfg
     from tac_loco.rl.runner import TacLocoRunner
 
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
         env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
-        train_cfg = tac_loco_train_cfg(
-            tactile="tactile" in env.get_observations().keys(), gripper=env.num_actions == 19, logger="tensorboard"
-        )
+        train_cfg = rl_cfg(args.task)(env, logger="tensorboard")
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
         runner.learn(args.warmup)

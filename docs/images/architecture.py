@@ -51,7 +51,8 @@ X, W, H = 0.3, 6.1, 0.95
 steps = [
     (
         "1  ActionManager.process",
-        "terms (e.g. legs | arm | gripper): clip, x scale, + default\npose, clamp to limits -> write sim.data.joint_target",
+        "terms (e.g. legs | arm | gripper): clip, x scale, + default\n"
+        "pose, clamp to limits -> write sim.data.joint_target",
     ),
     ("2  Simulation.step()", "one replay of the captured Warp graph (right)"),
     (
@@ -165,7 +166,8 @@ box(
     6.3,
     1.0,
     "built once: Simulation(SceneCfg)  (names -> indices)",
-    "robot: ArticulationCfg (MJCF, actuator groups, default pose)\nobject: ObjectCfg | None   sensors: {name: SensorCfg}",
+    "robot: ArticulationCfg (MJCF, actuator groups, default pose)\n"
+    "object: ObjectCfg | None   sensors: {name: SensorCfg}",
     "#eef6ee",
     "#3c7a2e",
 )

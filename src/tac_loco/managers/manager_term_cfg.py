@@ -12,7 +12,7 @@ class ManagerTermCfg:
     """One named term of a manager.
 
     ``func`` is either a function ``func(env, ..., **params)`` or a class built once as ``func(cfg, env)`` whose
-    instance is then called like the function (and may define ``reset(env_ids)``). A ``"module:attribute"`` string
+    instance is then called like the function (and may define ``reset(env_mask)``). A ``"module:attribute"`` string
     is imported at construction, so configs can name terms from YAML or the command line. ``params`` are checked
     against the called signature at construction, so a misspelt key fails before the simulation is built.
     """

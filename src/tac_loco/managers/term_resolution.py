@@ -123,7 +123,7 @@ def resolve_term(
 
 
 def joint_ids(label: str, names: Sequence[str], allowed: Sequence[str]) -> list[int]:
-    """Indices of ``names`` in the simulation's actuated-joint order ``allowed``, naming the allowed joints on a typo."""
+    """Indices of ``names`` in the simulation's actuated-joint order ``allowed``; a typo names the allowed joints."""
     try:
         return name_ids(names, allowed)
     except ValueError as error:

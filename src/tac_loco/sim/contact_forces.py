@@ -2,9 +2,9 @@
 
 A slot is a set of geoms (e.g. a pad, a foot, the trunk) and the counterpart it is measured against (the object for
 the pads, the ground for the rest), so an object knocking against the arm does not read as the robot falling. The
-slots are configured on the scene's ``ContactForceSensorCfg``. The kernel walks every active contact, decodes its world-frame force with mujoco_warp's
-``contact_force_fn`` and adds it to the slot of each geom it touches, with the sign that makes the result the force
-*on* that slot's body.
+slots are configured on the scene's ``ContactForceSensorCfg``. The kernel walks every active contact, decodes its
+world-frame force with mujoco_warp's ``contact_force_fn`` and adds it to the slot of each geom it touches, with the
+sign that makes the result the force *on* that slot's body.
 """
 
 from __future__ import annotations

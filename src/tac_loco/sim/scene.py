@@ -14,8 +14,6 @@ import newton
 from tac_loco.sim.entity import GAIN_FIELDS, ArticulationCfg
 from tac_loco.sim.objects import ObjectCfg, add_object
 from tac_loco.sim.sensors import SensorCfg
-from tac_loco.sim.tactile_bridge import TactileArrayCfg
-from tac_loco.tactile import TactileSensorCfg
 
 
 @dataclass
@@ -66,12 +64,6 @@ class SceneCfg:
     initial_pad_penetration: float = 0.001
     """How far the pads start inside the object's surface (m), near the squeeze's equilibrium, so the grip holds
     from the first substep instead of the object dropping while the contact builds up."""
-
-    @property
-    def tactile(self) -> TactileSensorCfg | None:
-        """The tactile model of the scene's tactile array sensor, or None (proprio-only scenes)."""
-        arrays = [cfg for cfg in self.sensors.values() if isinstance(cfg, TactileArrayCfg)]
-        return arrays[0].tactile if arrays else None
 
 
 def validate_device(device: str) -> str:
@@ -177,9 +169,10 @@ def build_model(cfg: SceneCfg) -> newton.Model:
     return scene.finalize(device=cfg.device)
 
 
-def env_origins(model: newton.Model, num_envs: int) -> np.ndarray:
-    """(N, 3) world offsets of each replicated world, read from the initial root positions."""
+def env_origins(model: newton.Model, num_envs: int, root_coord: int) -> np.ndarray:
+    """(N, 3) world offsets of each replicated world, read from the initial root positions (the free joint's
+    coordinates from ``root_coord`` on)."""
     q = model.joint_q.numpy().reshape(num_envs, -1)
-    origins = q[:, :3].copy()
+    origins = q[:, root_coord : root_coord + 3].copy()
     origins[:, 2] = 0.0
     return origins

@@ -135,7 +135,8 @@ class ContactForceSensor(Sensor):
         return self.slot_names.index(name)
 
     def update(self, sim: Simulation) -> None:
-        launch_contact_forces(self._solver, self.slot_of_geom, self._class_of_geom, self._slot_counterpart, self._forces)
+        tables = (self.slot_of_geom, self._class_of_geom, self._slot_counterpart)
+        launch_contact_forces(self._solver, *tables, self._forces)
 
     def captured_arrays(self) -> list[wp.array]:
         return [self._forces]

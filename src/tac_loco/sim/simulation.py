@@ -158,7 +158,8 @@ class Simulation:
             object_joint = int(np.flatnonzero(joint_child[: len(joint_labels)] == self.object_body)[0])
             self._object_coord, self._object_dof = int(q_start[object_joint]), int(qd_start[object_joint])
             self._grasp_index = self.joint_names.index(robot.grasp_joint)
-        self.env_origins = torch.tensor(env_origins(self.model, n), device=self.device, dtype=torch.float32)
+        origins = env_origins(self.model, n, self._root_coord)
+        self.env_origins = torch.tensor(origins, device=self.device, dtype=torch.float32)
         self.default_joint_pos = torch.tensor(default_joint_pos(self.cfg), device=self.device)
         """(J,) the default PD targets (with an object, the grasp joint squeezed past it)."""
         lower = self.model.joint_limit_lower.numpy()[: self.dofs_per_env]

@@ -155,7 +155,8 @@ class TactileArraySensor(Sensor):
         """Draw the pad stiffness and penetration allowance of the envs of ``env_mask`` and apply the stiffness to
         the pads' MuJoCo contacts; the other envs keep theirs bit for bit."""
         self.sensor.randomize(env_mask, generator)
-        timeconst = pad_solref_timeconst(self.sensor.stiffness, self.sensor.cfg, self._nominal_timeconst, sim.physics_dt)
+        stiffness, nominal = self.sensor.stiffness, self._nominal_timeconst
+        timeconst = pad_solref_timeconst(stiffness, self.sensor.cfg, nominal, sim.physics_dt)
         shapes = self._pad_shapes.flatten()
         current = self._solref[shapes, 0].view(sim.num_envs, NUM_FINGERS)
         new = torch.where(env_mask[:, None], timeconst[:, None], current)
