@@ -30,7 +30,9 @@ GO2_FLAT_TASK_ID = "TacLoco-Go2-Flat-v0"
 
 
 def _policy_terms() -> dict[str, ObservationTermCfg]:
-    """Shared by actor and critic; the noise applies only in the group with corruption enabled."""
+    """Shared by actor and critic; the noise applies only in the group with corruption enabled. The joint order is
+    spelled out for an exported policy's spec."""
+    joints = {"joint_names": LEG_JOINTS}
     return {
         "base_lin_vel": ObservationTermCfg(func=mdp.base_lin_vel, noise=UniformNoiseCfg(low=-0.1, high=0.1)),
         "base_ang_vel": ObservationTermCfg(func=mdp.base_ang_vel, noise=UniformNoiseCfg(low=-0.2, high=0.2)),
@@ -38,8 +40,10 @@ def _policy_terms() -> dict[str, ObservationTermCfg]:
             func=mdp.projected_gravity, noise=UniformNoiseCfg(low=-0.05, high=0.05)
         ),
         "velocity_command": ObservationTermCfg(func=mdp.generated_command, params={"command_name": "base_velocity"}),
-        "joint_pos": ObservationTermCfg(func=mdp.joint_pos_rel, noise=UniformNoiseCfg(low=-0.01, high=0.01)),
-        "joint_vel": ObservationTermCfg(func=mdp.joint_vel, noise=UniformNoiseCfg(low=-1.5, high=1.5)),
+        "joint_pos": ObservationTermCfg(
+            func=mdp.joint_pos_rel, params=joints, noise=UniformNoiseCfg(low=-0.01, high=0.01)
+        ),
+        "joint_vel": ObservationTermCfg(func=mdp.joint_vel, params=joints, noise=UniformNoiseCfg(low=-1.5, high=1.5)),
         "last_action": ObservationTermCfg(func=mdp.last_action),
     }
 

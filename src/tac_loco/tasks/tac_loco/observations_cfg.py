@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from tac_loco.envs import mdp
 from tac_loco.managers import ObservationGroupCfg, ObservationTermCfg, UniformNoiseCfg
-from tac_loco.robots.go2_wx250s import EE_BODY, TRUNK_BODY
+from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, EE_BODY, TRUNK_BODY
 from tac_loco.tasks.tac_loco.constants import TacLocoRewardCfg
 from tac_loco.tasks.tac_loco.mdp import observations
 
@@ -23,11 +23,16 @@ the foot phase, the base motion and the pull of the external force; 630 inputs f
 
 def _proprio_terms() -> dict[str, ObservationTermCfg]:
     """The 63 proprioceptive dims in the paper's order, with the demo stand task's noise and scales (the noise only
-    applies in groups with corruption enabled)."""
+    applies in groups with corruption enabled); the joint order is spelled out for the exported policy spec."""
+    joints = {"joint_names": ACTUATED_JOINTS}
     return {
         "base_ang_vel": ObservationTermCfg(func=mdp.base_ang_vel, noise=UniformNoiseCfg(low=-0.2, high=0.2)),
-        "joint_pos": ObservationTermCfg(func=mdp.joint_pos_rel, noise=UniformNoiseCfg(low=-0.01, high=0.01)),
-        "joint_vel": ObservationTermCfg(func=mdp.joint_vel, noise=UniformNoiseCfg(low=-1.5, high=1.5), scale=0.05),
+        "joint_pos": ObservationTermCfg(
+            func=mdp.joint_pos_rel, params=joints, noise=UniformNoiseCfg(low=-0.01, high=0.01)
+        ),
+        "joint_vel": ObservationTermCfg(
+            func=mdp.joint_vel, params=joints, noise=UniformNoiseCfg(low=-1.5, high=1.5), scale=0.05
+        ),
         "projected_gravity": ObservationTermCfg(
             func=mdp.projected_gravity, noise=UniformNoiseCfg(low=-0.05, high=0.05)
         ),
@@ -41,7 +46,7 @@ def _privileged_terms(contact_threshold: float) -> dict[str, ObservationTermCfg]
         "body_mass": ObservationTermCfg(func=observations.BodyMass, params={"body": TRUNK_BODY}),
         "ee_mass": ObservationTermCfg(func=observations.BodyMass, params={"body": EE_BODY}),
         "base_lin_vel": ObservationTermCfg(func=mdp.base_lin_vel),
-        "joint_torque": ObservationTermCfg(func=mdp.joint_torque, scale=0.05),
+        "joint_torque": ObservationTermCfg(func=mdp.joint_torque, params={"joint_names": ACTUATED_JOINTS}, scale=0.05),
         "feet_contact": ObservationTermCfg(func=mdp.foot_contact, params={"threshold": contact_threshold}),
         "ee_position": ObservationTermCfg(func=observations.ee_position_b),
         "ee_orientation": ObservationTermCfg(func=observations.ee_orientation_b),
