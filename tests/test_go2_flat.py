@@ -9,6 +9,7 @@ import gymnasium
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from test_env_sync_free import no_host_reads
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 import train
@@ -46,6 +47,18 @@ def test_go2_flat_steps_and_stands_on_zero_actions(env):
     env.sim.set_pd_gain_scale(torch.tensor([True, False]), "legs", torch.ones(2))
     with pytest.raises(ValueError, match=r"joint group 'arm' is unknown; allowed: \['legs'\]"):
         env.sim.set_pd_gain_scale(torch.tensor([True, False]), "arm", torch.ones(2))
+
+
+def test_a_masked_go2_step_reads_nothing_back_to_the_host(env, monkeypatch):
+    env.host_checks = False
+    env.episode_length_buf[1] = env.max_episode_length - 1  # env 1 times out in the first step
+    try:
+        with no_host_reads(monkeypatch):
+            _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+            env.step(torch.zeros(2, env.num_actions))
+    finally:
+        env.host_checks = True
+    assert dones.tolist() == [False, True] and env.episode_length_buf[1] == 1
 
 
 def test_go2_flat_learner_is_plain_ppo(env):
