@@ -30,7 +30,7 @@ train:
   run_name: ""
   save_interval: 500
   logger: tensorboard
-  export: true            # write policy.pt / policy.onnx / policy.json next to the last checkpoint
+  export: ${oc.select:task.export,true}  # write policy.pt / .onnx / .json next to the last checkpoint (a task file may say no)
 
 eval:
   policy: zero            # zero, random, or a checkpoint / exported TorchScript path

@@ -73,8 +73,9 @@ def test_one_training_iteration_on_the_cpu(tmp_path):
         cfg = compose(
             config_name="config",
             overrides=["task=go2_flat", "sim.device=cpu", "env.num_envs=2", "train.max_iterations=1",
-                       f"train.log_dir={tmp_path}", "train.run_name=run", "train.export=false"],
+                       f"train.log_dir={tmp_path}", "train.run_name=run"],
         )
+    assert cfg.train.export is False  # the task file turns the TAC-LOCO exporter off
     checkpoint = train.train(cfg)
     assert checkpoint == tmp_path / "go2_flat" / "run" / "model_0.pt" and checkpoint.is_file()
     saved = torch.load(checkpoint, weights_only=False)
