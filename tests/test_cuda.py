@@ -4,14 +4,14 @@ import pytest
 import torch
 import warp as wp
 
-from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
 from tac_loco.sim import Simulation
 
 pytestmark = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
 
 
 def rollout(device: str, use_graph: bool) -> Simulation:
-    cfg = SceneCfg(num_envs=4, device=device)
+    cfg = go2_wx250s_scene_cfg(num_envs=4, device=device)
     cfg.physics.use_graph = use_graph
     sim = Simulation(cfg)
     sim.data.joint_target[:, 12] = 0.3

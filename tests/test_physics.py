@@ -7,7 +7,7 @@ Each test would fail with a broken parameter: e.g. leg stiffness 10 lets the tru
 import pytest
 import torch
 
-from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NOMINAL_TRUNK_HEIGHT
 from tac_loco.sim import Simulation
 from tac_loco.utils.math import frame_relative_position, quat_apply, quat_apply_inverse
@@ -40,7 +40,7 @@ def pad_friction(sim: Simulation) -> float:
 
 @pytest.fixture(scope="module")
 def sim() -> Simulation:
-    return Simulation(SceneCfg(num_envs=4))
+    return Simulation(go2_wx250s_scene_cfg(num_envs=4))
 
 
 def test_robot_stands_with_default_targets(sim):

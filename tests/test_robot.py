@@ -6,8 +6,7 @@ import mujoco
 import pytest
 
 from tac_loco.robots import go2_wx250s
-from tac_loco.robots.entities import go2_wx250s_articulation
-from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.robots.entities import go2_wx250s_articulation, go2_wx250s_scene_cfg
 from tac_loco.sim import ObjectCfg
 from tac_loco.sim.scene import build_model, build_robot_builder
 
@@ -36,7 +35,7 @@ def test_mjcf_loads_in_plain_mujoco_with_mimic_finger():
 
 
 def test_mjcf_loads_in_newton_with_19_position_actuated_dofs():
-    builder = build_robot_builder(SceneCfg())
+    builder = build_robot_builder(go2_wx250s_scene_cfg())
     actuated = [m for m in builder.joint_target_mode if m == 1]
     assert len(actuated) == 19
     assert builder.body_count == 24  # 23 robot bodies + the object
@@ -44,7 +43,7 @@ def test_mjcf_loads_in_newton_with_19_position_actuated_dofs():
 
 def test_unknown_object_shape_names_allowed_values():
     with pytest.raises(ValueError, match=r"object.shape='banana'.*allowed: \['cylinder', 'sphere', 'box'"):
-        build_model(SceneCfg(object=ObjectCfg(shape="banana")))
+        build_model(go2_wx250s_scene_cfg(object=ObjectCfg(shape="banana")))
 
 
 def test_wrong_object_size_is_rejected():
@@ -54,12 +53,13 @@ def test_wrong_object_size_is_rejected():
 
 def test_unknown_device_names_available_devices():
     with pytest.raises(ValueError, match=r"device='cuda:7' is not available; allowed: \['cpu'"):
-        build_model(SceneCfg(device="cuda:7"))
+        build_model(go2_wx250s_scene_cfg(device="cuda:7"))
 
 
 def test_missing_asset_is_reported_with_path(tmp_path):
     with pytest.raises(FileNotFoundError, match="robot MJCF not found"):
-        build_model(SceneCfg(robot=dataclasses.replace(go2_wx250s_articulation(), mjcf_path=tmp_path / "nope.xml")))
+        robot = dataclasses.replace(go2_wx250s_articulation(), mjcf_path=tmp_path / "nope.xml")
+        build_model(go2_wx250s_scene_cfg(robot=robot))
 
 
 def test_default_pose_must_name_every_joint():

@@ -5,8 +5,7 @@ import torch
 import warp as wp
 
 from tac_loco.robots import go2_wx250s
-from tac_loco.robots.entities import GO2_WX250S_CONTACT_SLOTS as CONTACT_SLOTS
-from tac_loco.robots.entities import go2_wx250s_scene_cfg as SceneCfg
+from tac_loco.robots.entities import GO2_WX250S_CONTACT_SLOTS, go2_wx250s_scene_cfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT, NUM_ACTUATED
 from tac_loco.sim import PhysicsCfg, Simulation
 
@@ -15,7 +14,7 @@ GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
 
 @pytest.fixture(scope="module")
 def sim() -> Simulation:
-    return Simulation(SceneCfg(num_envs=3))
+    return Simulation(go2_wx250s_scene_cfg(num_envs=3))
 
 
 def test_views_have_documented_shapes(sim):
@@ -24,7 +23,8 @@ def test_views_have_documented_shapes(sim):
     assert d.root_pose.shape == (3, 7) and d.root_vel.shape == (3, 6)
     assert d.body_pose.shape == (3, len(sim.body_names), 7) and sim.body_names[-1] == "object"
     contacts = sim.sensor("contact_forces")
-    assert contacts.data.shape == (3, len(CONTACT_SLOTS), 3) and contacts.slot_names == CONTACT_SLOTS
+    assert contacts.slot_names == GO2_WX250S_CONTACT_SLOTS
+    assert contacts.data.shape == (3, len(GO2_WX250S_CONTACT_SLOTS), 3)
     assert contacts.group("pads").shape == (3, 2, 3) and contacts.group("feet").shape == (3, 4, 3)
     assert sim.joint_limits.shape == (NUM_ACTUATED, 2)
 
@@ -38,7 +38,7 @@ def test_joint_target_view_aliases_the_control_array(sim):
 
 
 def test_graph_replay_matches_eager_launches():
-    cfgs = [SceneCfg(num_envs=2, physics=PhysicsCfg(use_graph=flag)) for flag in (True, False)]
+    cfgs = [go2_wx250s_scene_cfg(num_envs=2, physics=PhysicsCfg(use_graph=flag)) for flag in (True, False)]
     sims = [Simulation(cfg) for cfg in cfgs]
     for s in sims:
         s.data.joint_target[:, 0] = 0.2

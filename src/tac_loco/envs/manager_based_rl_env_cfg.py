@@ -22,7 +22,8 @@ class ManagerBasedRlEnvCfg:
     reward groups stacked in ``extras["reward_groups"]`` in the order given here."""
 
     scene: Any
-    """The scene config handed to ``tac_loco.sim.Simulation``; a dataclass with ``num_envs`` and ``device``."""
+    """The scene config handed to ``tac_loco.sim.Simulation`` (``SceneCfg``: a robot entity, an optional object,
+    sensors), from a robot module's factory; a dataclass with ``num_envs`` and ``device``."""
     episode_length_s: float
     actions: dict[str, ActionTermCfg]
     observations: dict[str, ObservationGroupCfg]
