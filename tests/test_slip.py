@@ -12,8 +12,9 @@ import torch
 import warp as wp
 from tac_loco_fakes import make_tac_loco_env
 
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
-from tac_loco.sim import SceneCfg, Simulation
+from tac_loco.sim import Simulation
 from tac_loco.tasks.tac_loco.constants import TacLocoRewardCfg
 from tac_loco.tasks.tac_loco.mdp import observations, rewards
 from tac_loco.utils.math import quat_apply
@@ -63,7 +64,7 @@ def test_object_dragged_along_the_pad_reads_the_drag_speed():
 
 @pytest.fixture(scope="module")
 def sim() -> Simulation:
-    return Simulation(SceneCfg(num_envs=1))
+    return Simulation(go2_wx250s_scene_cfg(num_envs=1))
 
 
 def test_simulated_grasp_under_a_swinging_wrist_reads_no_slip(sim):

@@ -10,6 +10,8 @@ import dataclasses
 
 import pytest
 
+from tac_loco.robots.entities import TACTILE_SENSOR
+from tac_loco.sim.tactile_bridge import TactileArrayCfg
 from tac_loco.tasks.tac_loco.env_cfg import TASK_IDS, tac_loco_env_cfg, variant_cfg
 
 VARIANTS = tuple(TASK_IDS)
@@ -30,7 +32,8 @@ def test_scene_physics_events_commands_and_terminations_are_identical(cfgs, vari
     assert {"scene", "events", "commands", "terminations", "episode_length_s"} <= fields
     for name in sorted(fields):
         assert getattr(cfg, name) == getattr(reference, name), f"{variant} changes {name}"
-    assert cfg.scene.tactile is not None  # the pad compliance exists whether or not the maps are observed
+    # the pad compliance exists whether or not the maps are observed
+    assert isinstance(cfg.scene.sensors.get(TACTILE_SENSOR), TactileArrayCfg)
     assert cfg.scene.physics == reference.scene.physics and cfg.scene.object == reference.scene.object
     for name, event in reference.events.items():
         mine = cfg.events[name]

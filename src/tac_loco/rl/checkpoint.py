@@ -89,12 +89,14 @@ def load_inference_policy(path: Path, env) -> Policy:
 
 def runner_from_checkpoint(path: Path, env):
     """A ``TacLocoRunner`` for ``env`` holding the actor (with its observation normalisation) of a training
-    checkpoint; the critic and optimizer are not needed to act or to export."""
-    from tac_loco.rl.config import tac_loco_train_cfg
+    checkpoint, built from the learner config registered with the checkpoint's task (``rl_cfg``); the critic and
+    optimizer are not needed to act or to export."""
+    import tac_loco.tasks  # noqa: F401  (registers the task ids with their learner configs)
+    from tac_loco.envs.registry import rl_cfg
     from tac_loco.rl.runner import TacLocoRunner
 
     checkpoint = load_checkpoint(path, "policy")
-    train_cfg = tac_loco_train_cfg(tactile="tactile" in env.get_observations(), gripper=env.num_actions == 19)
+    train_cfg = rl_cfg(checkpoint_task_id_of(checkpoint, path))(env)
     runner = TacLocoRunner(env, train_cfg, log_dir=None, device=env.device, run_config={})
     runner.load_checkpoint_dict(checkpoint, load_cfg={"actor": True})
     return runner

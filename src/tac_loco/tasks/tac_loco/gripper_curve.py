@@ -37,13 +37,14 @@ def measure_gripper_curve(
 ) -> GripperCurve:
     """Hold each gripper action from a reset for ``seconds`` with env ``e`` at pad stiffness ``stiffness[e]``."""
     if sim.tactile is None:
-        raise ValueError("the pad stiffness lives in the tactile sensor; build the scene with SceneCfg.tactile")
+        raise ValueError("the pad stiffness lives in the tactile sensor; build the scene with a TactileArrayCfg")
     if stiffness.shape != (sim.num_envs,):
         raise ValueError(f"stiffness has shape {tuple(stiffness.shape)}; expected ({sim.num_envs},), one per env")
     env_ids = torch.arange(sim.num_envs, device=sim.device)
     sim.tactile.sensor.stiffness[:] = stiffness.to(sim.device)
     sim.tactile.apply_pad_stiffness(sim, torch.ones(sim.num_envs, dtype=torch.bool, device=sim.device))
     steps = round(seconds / sim.control_dt)
+    pads = sim.sensor("contact_forces").group("pads")  # (N, 2, 3) a view, rewritten by every step
     force, gap, drift = [], [], []
     for action in actions.tolist():
         sim.reset_envs(env_ids)
@@ -51,7 +52,7 @@ def measure_gripper_curve(
         sim.data.joint_target[:, GRIPPER] = sim.default_joint_pos[GRIPPER] + GRIPPER_ACTION_SCALE * action
         for _ in range(steps):
             sim.step()
-        force.append(sim.data.pad_contact_force.norm(dim=-1).mean(dim=1))
+        force.append(pads.norm(dim=-1).mean(dim=1))
         gap.append(2.0 * sim.data.joint_pos[:, GRIPPER])
         drift.append((_object_in_gripper(sim) - start).norm(dim=1))
     return GripperCurve(actions, torch.stack(force), torch.stack(gap), torch.stack(drift))
