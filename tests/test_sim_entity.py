@@ -2,11 +2,12 @@
 
 import dataclasses
 
+import newton
 import pytest
 
 from tac_loco.robots import go2_wx250s
-from tac_loco.robots.entities import go2_articulation, go2_scene_cfg, go2_wx250s_articulation
-from tac_loco.sim import ActuatorGroupCfg, ObjectCfg
+from tac_loco.robots.entities import go2_articulation, go2_scene_cfg, go2_wx250s_articulation, go2_wx250s_scene_cfg
+from tac_loco.sim import ActuatorGroupCfg, ObjectCfg, Simulation
 from tac_loco.sim.scene import build_robot_builder
 
 
@@ -42,3 +43,16 @@ def test_bad_entity_configs_name_the_problem():
         build_robot_builder(go2_scene_cfg(robot=typo))
     with pytest.raises(ValueError, match="a scene with an object needs robot.ee_body and robot.grasp_joint"):
         build_robot_builder(go2_scene_cfg(object=ObjectCfg()))
+
+
+def test_only_a_driven_mimic_joint_gets_a_drive_and_joint_torque_keeps_the_actuated_columns():
+    robot = go2_wx250s_articulation()
+    assert [mimic.driven for mimic in robot.mimic_joints] == [True]
+    undriven = dataclasses.replace(
+        robot, mimic_joints=tuple(dataclasses.replace(mimic, driven=False) for mimic in robot.mimic_joints)
+    )
+    builder = build_robot_builder(go2_wx250s_scene_cfg(robot=undriven))
+    assert sum(mode == int(newton.JointTargetMode.POSITION) for mode in builder.joint_target_mode) == 19
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=1))
+    assert sim.solver.mjw_data.actuator_force.shape[-1] == 20  # the right finger's drive comes after the 19
+    assert sim.data.joint_torque.shape == (1, len(sim.joint_names))
