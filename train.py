@@ -50,8 +50,8 @@ def train(cfg: DictConfig) -> Path:
 def run(cfg: DictConfig) -> TrainOutcome:
     """Check the config, build the env and runner, train, export; prints where everything went."""
     check_run_cfg(cfg, "train")
+    from tac_loco.envs.registry import rl_cfg
     from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
-    from tac_loco.rl import tac_loco_train_cfg
     from tac_loco.rl.checkpoint import checkpoint_task_id_of, load_checkpoint
     from tac_loco.rl.export import export_env_policy
     from tac_loco.rl.runner import TacLocoRunner
@@ -75,9 +75,8 @@ def run(cfg: DictConfig) -> TrainOutcome:
 
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     variant = cfg.task.name
-    train_cfg = tac_loco_train_cfg(
-        tactile="tactile" in env.get_observations(),
-        gripper=env.num_actions == 19,
+    train_cfg = rl_cfg(cfg.task.id)(
+        env,
         max_iterations=iterations,
         save_interval=cfg.train.save_interval,
         experiment_name=variant,

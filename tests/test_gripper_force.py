@@ -9,7 +9,8 @@ time-constant pad mapping (0.0138 s at the mean, as 1 / sqrt(stiffness)) lets th
 import pytest
 import torch
 
-from tac_loco.sim import SceneCfg, Simulation
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
+from tac_loco.sim import Simulation
 from tac_loco.tasks.tac_loco.gripper_curve import measure_gripper_curve
 
 STIFFNESS = torch.tensor([5.0, 52.5, 100.0])
@@ -22,7 +23,7 @@ FULL_CLOSE, LIGHT = 0, 3
 
 @pytest.fixture(scope="module")
 def curve():
-    sim = Simulation(SceneCfg(num_envs=len(STIFFNESS)))
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=len(STIFFNESS)))
     return measure_gripper_curve(sim, STIFFNESS, ACTIONS, seconds=1.0)
 
 

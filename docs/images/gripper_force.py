@@ -15,7 +15,8 @@ import matplotlib.pyplot as plt
 import torch
 import warp as wp
 
-from tac_loco.sim import SceneCfg, Simulation
+from tac_loco.robots.entities import go2_wx250s_scene_cfg
+from tac_loco.sim import Simulation
 from tac_loco.tasks.tac_loco.gripper_curve import GripperCurve, measure_gripper_curve
 
 STIFFNESS = (5.0, 52.5, 100.0)
@@ -57,7 +58,7 @@ def plot(curve: GripperCurve, path: Path) -> None:
 
 def main() -> None:
     wp.config.log_level = wp.LOG_WARNING
-    sim = Simulation(SceneCfg(num_envs=len(STIFFNESS)))
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=len(STIFFNESS)))
     curve = measure_gripper_curve(sim, torch.tensor(STIFFNESS), ACTIONS, seconds=1.0)
     print(markdown_table(curve))
     plot(curve, OUTPUT)

@@ -235,7 +235,7 @@ def export_env_policy(runner_or_policy: OnPolicyRunner | TacLocoActor, env, out_
     per-term layout of its observations and its tactile sensor's ordering and normalisation."""
     scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
     joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
-    default = dict(zip(ACTUATED_JOINTS, env.sim.default_joint_pos.tolist(), strict=True))
+    default = dict(zip(env.sim.joint_names, env.sim.default_joint_pos.tolist(), strict=True))
     return export_policy(runner_or_policy, out_dir, action_scale=scale, default_joint_pos=default, joint_names=joints,
                          group_terms=env_observation_terms(env), tactile=tactile_spec(env))  # fmt: skip
 

@@ -1,4 +1,5 @@
-"""Scene configuration and the Newton model of N replicated worlds: robot, grasped object, ground plane."""
+"""Scene configuration and the Newton model of N replicated worlds: a robot entity, an optional grasped object, the
+ground plane."""
 
 from __future__ import annotations
 
@@ -10,9 +11,9 @@ import numpy as np
 import warp as wp
 
 import newton
-from tac_loco.robots import go2_wx250s
+from tac_loco.sim.entity import GAIN_FIELDS, ArticulationCfg, MimicJointCfg
 from tac_loco.sim.objects import ObjectCfg, add_object
-from tac_loco.tactile import TactileSensorCfg
+from tac_loco.sim.sensors import SensorCfg
 
 
 @dataclass
@@ -43,19 +44,21 @@ class PhysicsCfg:
     legitimately spin at a few hundred rad/s, so the bound sits well above that and far below a diverged solve."""
 
 
-@dataclass
+@dataclass(kw_only=True)
 class SceneCfg:
-    """Everything needed to build the simulation: how many worlds, where, and with what in the hand."""
+    """Everything needed to build the simulation: how many worlds, where, which robot, what in the hand, which sensors.
 
+    A robot module fills it (``tac_loco.robots.entities``); nothing in the generic layers names a robot."""
+
+    robot: ArticulationCfg
     num_envs: int = 1
     device: str = "cpu"
     env_spacing: float = 2.0
     physics: PhysicsCfg = field(default_factory=PhysicsCfg)
-    object: ObjectCfg = field(default_factory=ObjectCfg)
-    robot: go2_wx250s.RobotCfg = field(default_factory=go2_wx250s.RobotCfg)
-    tactile: TactileSensorCfg | None = field(default_factory=TactileSensorCfg)
-    """The two taxel arrays, updated inside the captured step; None leaves them out (faster, proprio-only)."""
-    mjcf_path: Path = go2_wx250s.MJCF_PATH
+    object: ObjectCfg | None = None
+    """A free object held at ``robot.ee_body`` between the pads (re-grasped at every reset); None: no object."""
+    sensors: dict[str, SensorCfg] = field(default_factory=dict)
+    """Named sensors, updated inside the captured step in this order and read as ``sim.sensor(name).data``."""
     initial_gripper_squeeze: float = 0.004
     """How far the gripper target closes past the object's surface at reset (m): the initial grip, and the target
     of gripper action 0. On the 30 mm cylinder: ~13 N per pad and a 23.5 mm pad gap at the mean pad stiffness,
@@ -74,72 +77,88 @@ def validate_device(device: str) -> str:
 
 
 def build_robot_builder(cfg: SceneCfg) -> newton.ModelBuilder:
-    """One world: the robot with its actuation from ``RobotCfg`` and the object grasped between the pads."""
-    if not Path(cfg.mjcf_path).is_file():
-        raise FileNotFoundError(f"robot MJCF not found at {cfg.mjcf_path}; expected robots/go2_wx250s/go2_wx250s.xml")
+    """One world: the robot with its actuation from ``cfg.robot`` and, if configured, the object in its grasp."""
+    robot = cfg.robot
+    if not Path(robot.mjcf_path).is_file():
+        raise FileNotFoundError(f"robot MJCF not found at {robot.mjcf_path}")
     builder = newton.ModelBuilder()
     newton.solvers.SolverMuJoCo.register_custom_attributes(builder)
     builder.rigid_gap = cfg.physics.contact_gap
     builder.add_mjcf(
-        str(cfg.mjcf_path),
+        str(robot.mjcf_path),
         floating=True,
         parse_visuals=False,
         enable_self_collisions=False,
     )
     joint_index = {label.rsplit("/", 1)[-1]: j for j, label in enumerate(builder.joint_label)}
-    default_pose = cfg.robot.default_pose()
-    stiffness, damping = cfg.robot.per_joint("stiffness"), cfg.robot.per_joint("damping")
-    effort, velocity = cfg.robot.per_joint("effort_limit"), cfg.robot.per_joint("velocity_limit")
-    armature = cfg.robot.per_joint("armature")
-    for i, name in enumerate(go2_wx250s.ACTUATED_JOINTS):
+    unknown = [name for name in robot.joint_names if name not in joint_index]
+    if unknown:
+        raise ValueError(f"actuated joints {unknown} are not in {robot.mjcf_path}; joints: {sorted(joint_index)}")
+    default_pose = robot.default_pose()
+    gains = {name: robot.per_joint(name) for name in GAIN_FIELDS}
+    for i, name in enumerate(robot.joint_names):
         joint = joint_index[name]
         dof, coord = builder.joint_qd_start[joint], builder.joint_q_start[joint]
         builder.joint_q[coord] = default_pose[i]
         builder.joint_target_q[coord] = default_pose[i]
         builder.joint_target_mode[dof] = int(newton.JointTargetMode.POSITION)
-        builder.joint_target_ke[dof] = stiffness[i]
-        builder.joint_target_kd[dof] = damping[i]
-        builder.joint_effort_limit[dof] = effort[i]
-        builder.joint_velocity_limit[dof] = velocity[i]
-        builder.joint_armature[dof] = armature[i]
+        builder.joint_target_ke[dof] = gains["stiffness"][i]
+        builder.joint_target_kd[dof] = gains["damping"][i]
+        builder.joint_effort_limit[dof] = gains["effort_limit"][i]
+        builder.joint_velocity_limit[dof] = gains["velocity_limit"][i]
+        builder.joint_armature[dof] = gains["armature"][i]
+    for mimic in robot.mimic_joints:
+        _set_mimic_drive(builder, joint_index, mimic)
+    if cfg.object is None:
+        return builder
+    if robot.ee_body is None or robot.grasp_joint is None:
+        raise ValueError("a scene with an object needs robot.ee_body and robot.grasp_joint (where it is held)")
     # The grasp is already established: fingers on the object's surface, target squeezed past it.
-    gripper, mimic = joint_index[go2_wx250s.GRIPPER_JOINT], joint_index[go2_wx250s.MIMIC_JOINT]
+    grasp = builder.joint_q_start[joint_index[robot.grasp_joint]]
     half_width = cfg.object.grasp_half_width() - cfg.initial_pad_penetration
-    builder.joint_q[builder.joint_q_start[gripper]] = half_width
-    builder.joint_target_q[builder.joint_q_start[gripper]] = gripper_target(cfg)
-    builder.joint_q[builder.joint_q_start[mimic]] = -half_width
-    builder.joint_target_q[builder.joint_q_start[mimic]] = -gripper_target(cfg)
-    # Each finger has its own drive with the gripper's gains, so each pad gets the full effort limit; the joint
-    # equality only keeps the two symmetric (a linkage), it no longer carries the right pad's load.
-    gripper_dof, mimic_dof = builder.joint_qd_start[gripper], builder.joint_qd_start[mimic]
-    builder.joint_target_mode[mimic_dof] = int(newton.JointTargetMode.POSITION)
-    for array in ("joint_target_ke", "joint_target_kd", "joint_effort_limit", "joint_velocity_limit", "joint_armature"):
-        getattr(builder, array)[mimic_dof] = getattr(builder, array)[gripper_dof]
-
-    ee_pose = _ee_pose(builder)
-    add_object(builder, cfg.object, ee_pose)
+    builder.joint_q[grasp] = half_width
+    builder.joint_target_q[grasp] = gripper_target(cfg)
+    for mimic in robot.mimic_joints:
+        if mimic.leader == robot.grasp_joint:
+            coord = builder.joint_q_start[joint_index[mimic.joint]]
+            builder.joint_q[coord] = mimic.ratio * half_width
+            builder.joint_target_q[coord] = mimic.ratio * gripper_target(cfg)
+    add_object(builder, cfg.object, _body_pose(builder, robot.ee_body))
     return builder
 
 
+def _set_mimic_drive(builder: newton.ModelBuilder, joint_index: dict[str, int], mimic: MimicJointCfg) -> None:
+    """A driven mimic joint gets its leader's gains and limits (its target follows the leader's, see
+    ``Simulation._sync_targets``), so it pushes with the full effort limit itself and the MJCF equality only keeps the
+    two symmetric; an undriven one is moved by the equality alone."""
+    dof, leader = (builder.joint_qd_start[joint_index[name]] for name in (mimic.joint, mimic.leader))
+    if not mimic.driven:
+        builder.joint_target_mode[dof] = int(newton.JointTargetMode.NONE)
+        return
+    builder.joint_target_mode[dof] = int(newton.JointTargetMode.POSITION)
+    for array in ("joint_target_ke", "joint_target_kd", "joint_effort_limit", "joint_velocity_limit", "joint_armature"):
+        getattr(builder, array)[dof] = getattr(builder, array)[leader]
+
+
 def gripper_target(cfg: SceneCfg) -> float:
-    """The gripper's default target for this object: its half width minus the initial squeeze."""
+    """The grasp joint's default target for this object: its half width minus the initial squeeze."""
     return cfg.object.grasp_half_width() - cfg.initial_gripper_squeeze
 
 
 def default_joint_pos(cfg: SceneCfg) -> list[float]:
-    """``RobotCfg``'s default pose with the gripper entry replaced by the object-dependent grasp target."""
+    """The robot's default pose; with an object, the grasp joint's entry is the object-dependent grasp target."""
     pose = cfg.robot.default_pose()
-    pose[go2_wx250s.ACTUATED_JOINTS.index(go2_wx250s.GRIPPER_JOINT)] = gripper_target(cfg)
+    if cfg.object is not None:
+        pose[cfg.robot.joint_names.index(cfg.robot.grasp_joint)] = gripper_target(cfg)
     return pose
 
 
-def _ee_pose(builder: newton.ModelBuilder) -> wp.transform:
-    """World pose of the end-effector body in the builder's current joint configuration."""
+def _body_pose(builder: newton.ModelBuilder, body: str) -> wp.transform:
+    """World pose of a body in the builder's current joint configuration."""
     model = builder.finalize(device="cpu")
     state = model.state()
     newton.eval_fk(model, model.joint_q, model.joint_qd, state)
-    ee = body_index(model.body_label, go2_wx250s.EE_BODY)
-    pose = state.body_q.numpy()[ee]
+    pose = state.body_q.numpy()[body_index(model.body_label, body)]
     return wp.transform(wp.vec3(*pose[:3]), wp.quat(*pose[3:]))
 
 
@@ -165,9 +184,10 @@ def build_model(cfg: SceneCfg) -> newton.Model:
     return scene.finalize(device=cfg.device)
 
 
-def env_origins(model: newton.Model, num_envs: int) -> np.ndarray:
-    """(N, 3) world offsets of each replicated world, read from the initial root positions."""
+def env_origins(model: newton.Model, num_envs: int, root_coord: int) -> np.ndarray:
+    """(N, 3) world offsets of each replicated world, read from the initial root positions (the free joint's
+    coordinates from ``root_coord`` on)."""
     q = model.joint_q.numpy().reshape(num_envs, -1)
-    origins = q[:, :3].copy()
+    origins = q[:, root_coord : root_coord + 3].copy()
     origins[:, 2] = 0.0
     return origins
