@@ -100,8 +100,8 @@ def test_uniform_velocity_command_in_range_and_observed():
     before = env.get_observations()["policy"].clone()
     obs, _, _, _ = env.step(zero_actions(env))
     assert not torch.equal(before, obs["policy"])
-    assert 0.1 <= obs["policy"][:, 0].min() and obs["policy"][:, 0].max() <= 0.8
-    assert -0.5 <= obs["policy"][:, 1].min() and obs["policy"][:, 1].max() <= 0.5
+    assert obs["policy"][:, 0].min() >= 0.1 and obs["policy"][:, 0].max() <= 0.8
+    assert obs["policy"][:, 1].min() >= -0.5 and obs["policy"][:, 1].max() <= 0.5
     for _ in range(env.max_episode_length - 1):
         _, _, _, extras = env.step(zero_actions(env))
     assert extras["log"]["Metrics/base_velocity/error_lin_vel_x"].item() == pytest.approx(0.45, abs=0.05)

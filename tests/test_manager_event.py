@@ -102,8 +102,8 @@ def test_randomisation_events_call_the_simulation_setters():
     assert set(by_kind) == {"friction", "mass", "gains"}
     mask, group, mu = by_kind["friction"]
     assert group == "gripper" and mask.all() and mu.shape == (64,)
-    assert 0.4 <= mu.min() and mu.max() <= 1.2 and mu.std() > 0.0
-    assert by_kind["mass"][1] == "fingers_link" and 0.0 <= by_kind["mass"][2].min()
+    assert mu.min() >= 0.4 and mu.max() <= 1.2 and mu.std() > 0.0
+    assert by_kind["mass"][1] == "fingers_link" and by_kind["mass"][2].min() >= 0.0
     assert by_kind["gains"][2].max() <= 1.2 + 1e-6
 
 

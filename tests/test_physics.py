@@ -4,6 +4,8 @@ Each test would fail with a broken parameter: e.g. leg stiffness 10 lets the tru
 0.1 lets the object creep out under the light pull, no multi-point pad contact lets the cylinder pivot and creep.
 """
 
+import itertools
+
 import pytest
 import torch
 
@@ -91,4 +93,4 @@ def test_pad_normal_force_grows_as_the_gripper_closes(sim):
         sim.data.joint_target[:, GRIPPER] = surface - squeeze
         run(sim, 0.5)
         forces.append(pad_normal_force(sim).mean().item())
-    assert all(b > a for a, b in zip(forces, forces[1:])), forces
+    assert all(b > a for a, b in itertools.pairwise(forces)), forces

@@ -93,7 +93,7 @@ def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
     assert spec["input"]["tactile"]["grid"] == [12, 32] and spec["input"]["tactile"]["update_hz"] == 100.0
     segments = spec["input"]["segments"]
     terms = [term for segment in segments for term in segment["terms"]]
-    assert [t["name"] for t in terms if t["group"] == "history"][0] == "base_ang_vel"
+    assert next(t["name"] for t in terms if t["group"] == "history") == "base_ang_vel"
     assert {t["history_length"] for t in terms if t["group"] == "history"} == {10}
     last_action = next(t for t in terms if t["name"] == "last_action")
     assert last_action["func"] == "tac_loco.envs.mdp.observations:last_action"

@@ -50,7 +50,8 @@ def plain_update(alg: TwoStreamPPO) -> dict[str, float]:
         nn.utils.clip_grad_norm_(alg.actor.parameters(), alg.max_grad_norm)
         nn.utils.clip_grad_norm_(alg.critic.parameters(), alg.max_grad_norm)
         optimizer.step()
-        for key, value in zip(sums, (surrogate.item(), *value_losses.tolist(), entropy.item(), roa.item(), kl.item())):
+        values = (surrogate.item(), *value_losses.tolist(), entropy.item(), roa.item(), kl.item())
+        for key, value in zip(sums, values, strict=True):
             sums[key] += value
     num = alg.num_learning_epochs * alg.num_mini_batches
     return {**{key: value / num for key, value in sums.items()}, "learning_rate": learning_rate}

@@ -182,7 +182,8 @@ def test_feet_air_time_scores_the_swing_at_touchdown():
     env = make_tac_loco_env(1)
     terms = env.cfg.rewards["loco"].terms["feet_air_time"]
     air_time = rewards.FeetAirTime(terms, env)
-    score = lambda: air_time(env, **terms.params).item()
+    def score():
+        return air_time(env, **terms.params).item()
     air_time.reset(torch.ones(1, dtype=torch.bool))
     for swing_steps, expected_air in ((14, 0.3), (9, 0.2)):
         _step_contacts(env, [True] * 4)

@@ -16,12 +16,12 @@ def test_variant_builds_and_steps_100_times(variant):
     env = gymnasium.make(TASK_IDS[variant], num_envs=2, device="cpu").unwrapped
     obs = env.get_observations()
     for _ in range(100):
-        obs, reward, dones, extras = env.step(torch.rand(2, env.num_actions) * 2.0 - 1.0)
+        obs, reward, _dones, extras = env.step(torch.rand(2, env.num_actions) * 2.0 - 1.0)
         assert torch.isfinite(reward).all()
-    assert all(torch.isfinite(obs[group]).all() for group in obs.keys())
+    assert all(torch.isfinite(obs[group]).all() for group in obs)
     assert extras["reward_groups"].shape == (2, 2)
     assert env.num_actions == (18 if variant == "fixed_gripper" else 19)
-    assert ("tactile" in obs.keys()) == (variant not in ("proprio", "fixed_gripper"))
+    assert ("tactile" in obs) == (variant not in ("proprio", "fixed_gripper"))
 
 
 def test_observation_and_action_dims_match_the_paper():
@@ -79,11 +79,11 @@ def test_commands_are_sampled_inside_the_paper_ranges():
     velocity, trajectory = commands.get_command("base_velocity"), commands.get_term("ee_position")
     for _ in range(5):
         env._reset_idx(torch.arange(4))
-        assert ((0.1 <= velocity[:, 0]) & (velocity[:, 0] <= 0.8)).all()
-        assert ((-0.5 <= velocity[:, 1]) & (velocity[:, 1] <= 0.5)).all()
+        assert ((velocity[:, 0] >= 0.1) & (velocity[:, 0] <= 0.8)).all()
+        assert ((velocity[:, 1] >= -0.5) & (velocity[:, 1] <= 0.5)).all()
         low, high = torch.tensor([0.28, -0.35, -0.07]), torch.tensor([0.51, 0.35, 0.20])
         assert ((low <= trajectory.target) & (trajectory.target <= high)).all()
-        assert ((4.0 <= trajectory.duration) & (trajectory.duration <= 8.0)).all()
+        assert ((trajectory.duration >= 4.0) & (trajectory.duration <= 8.0)).all()
         assert torch.allclose(trajectory.command, trajectory.start)  # the reference starts at the reset EE
 
 

@@ -158,10 +158,8 @@ def test_mesh_path_matches_the_analytic_cylinder(scale, quat):
     """
     radius, half_height, depth = 0.015, 0.04, 1.5e-3
     mesh = cylinder_mesh(radius / scale[0], half_height / scale[2])
-    if quat == ALONG_X:
-        obj = pose(radius - depth, quat=quat)
-    else:  # upright cylinder: the flat end cap presses the pad
-        obj = pose(half_height - depth)
+    # Lying along x the curved side presses the pad; upright, the flat end cap does.
+    obj = pose(radius - depth, quat=quat) if quat == ALONG_X else pose(half_height - depth)
     analytic = compute_taxel_forces(PADS, obj, "cylinder", [radius, half_height], kd=0.0)
     meshed = compute_taxel_forces(PADS, obj, "mesh", scale, mesh=mesh, kd=0.0)
     assert np.count_nonzero(analytic) > 50
@@ -222,7 +220,7 @@ def test_mixed_shape_batch():
     )
     lowest = [0.01, 0.0065, 0.01, 0.01, 0.01]
     quats = [(0, 0, 0, 1), (0, 0, 0, 1), ALONG_X, ALONG_X, ALONG_X]
-    objs = np.stack([pose(z - depth, quat=q) for z, q in zip(lowest, quats)])
+    objs = np.stack([pose(z - depth, quat=q) for z, q in zip(lowest, quats, strict=True)])
     mesh = cylinder_mesh(0.01, 0.02)
     batch = compute_taxel_forces(np.stack([PADS] * 5), objs, names, params, mesh=mesh, kd=0.0)
     assert batch.shape == (5, 2, 12, 32)

@@ -81,4 +81,4 @@ def test_rewards_differ_only_by_the_removed_terms(cfgs, variant, removed):
     for name in rated_without_gripper:  # the gripper has no action to rate; the arm's is rated as in the others
         assert cfg[name].params == {"action_terms": ("arm",)}
         assert (cfg[name].func, cfg[name].weight) == (reference[name].func, reference[name].weight)
-    assert [g for g in cfgs[variant].rewards] == [g for g in cfgs[REFERENCE].rewards]
+    assert list(cfgs[variant].rewards) == list(cfgs[REFERENCE].rewards)

@@ -19,7 +19,7 @@ def write_segment(run_dir, iterations, success, tags=(SUCCESS_TAG, REWARD_TAG)):
 
 
 def test_resumed_segments_merge_with_the_later_file_winning(tmp_path):
-    write_segment(tmp_path, range(0, 5), success=0.2)
+    write_segment(tmp_path, range(5), success=0.2)
     write_segment(tmp_path, range(4, 8), success=0.6)  # resumed from iteration 4's checkpoint
     series, starts = read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))
     assert sorted(series[SUCCESS_TAG]) == list(range(8)) and starts == [4]
@@ -34,7 +34,7 @@ def test_missing_event_files_are_reported(tmp_path):
 
 
 def test_a_resumed_segment_without_finished_episodes_adds_nothing(tmp_path):
-    write_segment(tmp_path, range(0, 3), success=0.3)
+    write_segment(tmp_path, range(3), success=0.3)
     write_segment(tmp_path, range(3, 5), success=0.0, tags=("Loss/learning_rate",))  # no episode ended in it
     write_segment(tmp_path, range(5, 7), success=0.5)
     series, starts = read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))

@@ -51,8 +51,10 @@ X, W, H = 0.3, 6.1, 0.95
 steps = [
     (
         "1  ActionManager.process",
-        "terms (e.g. legs | arm | gripper): clip, x scale, + default\n"
-        "pose, clamp to limits -> write sim.data.joint_target",
+        (
+            "terms (e.g. legs | arm | gripper): clip, x scale, + default\n"
+            "pose, clamp to limits -> write sim.data.joint_target"
+        ),
     ),
     ("2  Simulation.step()", "one replay of the captured Warp graph (right)"),
     (

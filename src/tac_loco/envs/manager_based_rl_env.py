@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
@@ -41,7 +41,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     6. observations, cached for ``get_observations``.
     """
 
-    metadata = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(self, cfg: ManagerBasedRlEnvCfg, sim: Any = None) -> None:
         """Check the whole config, build the simulation from ``cfg.scene`` unless one is given, then the managers.

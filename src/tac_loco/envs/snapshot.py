@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import newton
 import torch
 import warp as wp
 from tensordict import TensorDict
 
-import newton
 from tac_loco.utils.warp_arrays import dataclass_arrays
 
 MODEL_ARRAYS = (
@@ -36,7 +36,7 @@ def capture(env) -> dict[str, Any]:
     snapshot = {"objects": {}, "warp": {}, "rng": torch.get_rng_state()}
     if torch.cuda.is_available():
         snapshot["cuda_rng"] = torch.cuda.get_rng_state_all()
-    for path, owner, name, value in _walk(env):
+    for path, _owner, _name, value in _walk(env):
         snapshot["objects"][path] = value.detach().cpu().clone() if isinstance(value, torch.Tensor) else value
     for path, array in _warp_arrays(env.sim):
         snapshot["warp"][path] = array.numpy().copy()
@@ -94,9 +94,8 @@ def _walk(root) -> list[tuple[str, Any, Any, Any]]:
             return
         for key, value in items:
             child = f"{path}.{key}"
-            if isinstance(value, torch.Tensor):
-                found.append((child, obj, key, value))
-            elif isinstance(value, bool | int | float) and not isinstance(obj, list | tuple):
+            scalar_attribute = isinstance(value, bool | int | float) and not isinstance(obj, list | tuple)
+            if isinstance(value, torch.Tensor) or scalar_attribute:
                 found.append((child, obj, key, value))
             else:
                 visit(value, child)

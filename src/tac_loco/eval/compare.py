@@ -32,7 +32,7 @@ COLUMNS = (
     ("mean_grasp_force_n", "grasp force (N)", lambda value: f"{value:.2f}"),
     ("mean_gripper_width_mm", "width (mm)", lambda value: f"{value:.2f}"),
 )
-MISSING = "–"
+MISSING = "-"
 
 
 def load_summary(path: str | Path) -> dict[str, Any]:

@@ -34,7 +34,7 @@ class CommandTerm(ABC):
     def resample(self, env_mask: torch.Tensor) -> None:
         """Draw new commands for the envs of ``env_mask``; the config's ``params`` arrive as keyword arguments."""
 
-    def update(self) -> None:
+    def update(self) -> None:  # noqa: B027  (an optional hook: constant commands keep the no-op)
         """Advance time-varying commands (e.g. a trajectory) by one control step; constant commands keep theirs."""
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:

@@ -1,9 +1,9 @@
 """Export the deployable policy (history path, normalisation inside) as TorchScript, ONNX and a JSON I/O spec.
 
 Every file is written atomically (a temporary file beside it, then renamed), so a crash mid-export leaves the
-previous export whole. The exported model takes one flat float32 vector per control step, [actor groups | tactile groups | history
-groups] in that order, and returns the raw actions; a 50 Hz controller turns them into joint targets as
-``target = default_pose + scale * action`` in the joint order of the spec.
+previous export whole. The exported model takes one flat float32 vector per control step, [actor groups |
+tactile groups | history groups] in that order, and returns the raw actions; a 50 Hz controller turns them into
+joint targets as ``target = default_pose + scale * action`` in the joint order of the spec.
 
 From any training checkpoint (``train.py`` exports the last one itself): ``python -m tac_loco.export``.
 """

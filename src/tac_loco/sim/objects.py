@@ -8,10 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import newton
 import numpy as np
 import warp as wp
-
-import newton
 
 OBJECT_SHAPES = ("cylinder", "sphere", "box", "capsule", "mesh")
 DEFAULT_SIZES: dict[str, tuple[float, ...]] = {

@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import newton
 import numpy as np
 import warp as wp
 
-import newton
 from tac_loco.sim.entity import GAIN_FIELDS, ArticulationCfg, MimicJointCfg
 from tac_loco.sim.objects import ObjectCfg, add_object
 from tac_loco.sim.sensors import SensorCfg

@@ -14,12 +14,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import newton
 import numpy as np
 import torch
 import warp as wp
-
-import newton
 from mujoco_warp import OverflowType
+
 from tac_loco.sim.scene import SceneCfg, body_index, build_model, default_joint_pos, env_origins
 from tac_loco.sim.sensors import Sensor
 from tac_loco.sim.tactile_bridge import TactileArraySensor

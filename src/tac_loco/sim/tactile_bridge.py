@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import newton
 import torch
 import warp as wp
 
-import newton
 from tac_loco.sim.objects import ObjectCfg, strawberry_mesh
 from tac_loco.sim.sensors import Sensor, SensorCfg
 from tac_loco.tactile import NUM_FINGERS, TactileSensor, TactileSensorCfg, shape_id

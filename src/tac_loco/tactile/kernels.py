@@ -137,7 +137,7 @@ def mesh_grid_sdf(samples: wp.array[wp.vec4], grid: MeshGrid, q: wp.vec3):
     k = wp.min(int(u[2]), nz - 2)
     frac = wp.vec3(u[0] - float(i), u[1] - float(j), u[2] - float(k))
     base = grid.start + (i * ny + j) * nz + k
-    trilinear = float(0.0)
+    trilinear = 0.0
     plane_min = float(_FAR)
     plane_max = float(-_FAR)
     planes = wp.vector(dtype=float, length=8)
@@ -150,7 +150,7 @@ def mesh_grid_sdf(samples: wp.array[wp.vec4], grid: MeshGrid, q: wp.vec3):
         plane_min = wp.min(plane_min, planes[c])
         plane_max = wp.max(plane_max, planes[c])
     phi = wp.clamp(trilinear, plane_min, plane_max)
-    nearest = int(0)
+    nearest = 0
     for c in range(1, 8):
         if wp.abs(planes[c] - phi) < wp.abs(planes[nearest] - phi):
             nearest = c

@@ -232,7 +232,7 @@ def build_mesh_grids(
         grids[-1].dims, grids[-1].start = wp.vec3i(*dims), start
         start += int(np.prod(dims))
     samples = wp.empty(start, dtype=wp.vec4, device=device)
-    for mesh, grid in zip(meshes, grids):
+    for mesh, grid in zip(meshes, grids, strict=True):
         diagonal = float(np.linalg.norm(np.array(grid.dims) * voxel_size))
         wp.launch(mesh_grid_samples, dim=tuple(grid.dims), inputs=[mesh.id, grid, diagonal], outputs=[samples],
                   device=device)

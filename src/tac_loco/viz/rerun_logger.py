@@ -22,11 +22,11 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import newton
 import numpy as np
 import rerun as rr
 import torch
 
-import newton
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
 from tac_loco.tactile import render_tactile_pair
 from tac_loco.tasks.tac_loco.mdp.observations import grasp_relative_velocity

@@ -17,10 +17,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")  # headless: the figure is only written to a file
-import matplotlib.pyplot as plt  # noqa: E402
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
+import matplotlib.pyplot as plt
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from tac_loco.utils.atomic import atomic_path  # noqa: E402
+from tac_loco.utils.atomic import atomic_path
 
 SUCCESS_TAG = "Metrics/object_lost/success"
 REWARD_TAG = "Train/mean_reward"

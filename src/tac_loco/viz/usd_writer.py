@@ -7,10 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import newton
 import numpy as np
 from pxr import Gf, Usd, UsdGeom
-
-import newton
 
 
 class UsdAnimationWriter:
