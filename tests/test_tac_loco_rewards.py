@@ -8,6 +8,7 @@ import pytest
 import torch
 from tac_loco_fakes import make_tac_loco_env, set_command
 
+from tac_loco.envs import mdp
 from tac_loco.managers import RewardTermCfg
 from tac_loco.tasks.tac_loco.constants import TacLocoRewardCfg
 from tac_loco.tasks.tac_loco.mdp import rewards
@@ -146,7 +147,7 @@ def test_leg_torque_deviation_height_and_orientation_select_the_table_joints(env
 def test_joint_acceleration_by_finite_difference_and_reset(env):
     data = env.sim.data
     cfg = env.cfg.rewards["loco"].terms["leg_acceleration"]
-    acceleration = rewards.JointAccelerationL2(cfg, env)
+    acceleration = mdp.JointAccelerationL2(cfg, env)
     data.joint_vel[:] = 0.0
     acceleration.reset(torch.ones(2, dtype=torch.bool))
     data.joint_vel[:, 0] = 0.1

@@ -77,13 +77,13 @@ def _loco_terms(cfg: TacLocoRewardCfg) -> dict[str, RewardTermCfg]:
         "yaw_rate": RewardTermCfg(
             func=rewards.yaw_rate_exp, weight=cfg.weight_yaw_rate, params={**command, "sigma": cfg.yaw_rate_sigma}
         ),
-        "vertical_velocity": RewardTermCfg(func=rewards.lin_vel_z_l2, weight=cfg.weight_vertical_velocity),
-        "roll_pitch_rate": RewardTermCfg(func=rewards.ang_vel_xy_l2, weight=cfg.weight_roll_pitch_rate),
+        "vertical_velocity": RewardTermCfg(func=mdp.lin_vel_z_l2, weight=cfg.weight_vertical_velocity),
+        "roll_pitch_rate": RewardTermCfg(func=mdp.ang_vel_xy_l2, weight=cfg.weight_roll_pitch_rate),
         "leg_torque": RewardTermCfg(
             func=mdp.joint_torques_l2, weight=cfg.weight_leg_torque, params={"joint_names": LEG_JOINTS}
         ),
         "leg_acceleration": RewardTermCfg(
-            func=rewards.JointAccelerationL2, weight=cfg.weight_leg_acceleration, params={"joint_names": LEG_JOINTS}
+            func=mdp.JointAccelerationL2, weight=cfg.weight_leg_acceleration, params={"joint_names": LEG_JOINTS}
         ),
         "feet_air_time": RewardTermCfg(
             func=rewards.FeetAirTime,

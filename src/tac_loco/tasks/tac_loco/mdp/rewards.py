@@ -1,7 +1,8 @@
 """TAC-LOCO reward terms, each exactly its equation in the paper's reward table, unweighted.
 
 Weights and constants come from ``TacLocoRewardCfg``; terms the generic ``tac_loco.envs.mdp`` already has (base
-height, orientation, leg torques, joint deviations, action rate) are reused from there by the reward config.
+height, orientation, vertical and roll-pitch velocity, joint acceleration, leg torques, joint deviations, action
+rate) are reused from there by the reward config.
 """
 
 from __future__ import annotations
@@ -11,8 +12,7 @@ from typing import TYPE_CHECKING
 import torch
 
 from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel, contact_forces
-from tac_loco.managers import RewardTermCfg, joint_index
-from tac_loco.robots.go2_wx250s import LEG_JOINTS
+from tac_loco.managers import RewardTermCfg
 from tac_loco.tasks.tac_loco.mdp.foot_timers import FootTimers
 from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, grasp_relative_velocity
 
@@ -85,42 +85,9 @@ def yaw_rate_exp(env: ManagerBasedRlEnv, command_name: str, sigma: float) -> tor
     return torch.exp(-((command - base_ang_vel(env)[:, 2]) ** 2) / sigma**2)
 
 
-def lin_vel_z_l2(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """v_z^2 in the body frame."""
-    return base_lin_vel(env)[:, 2] ** 2
-
-
-def ang_vel_xy_l2(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """omega_x^2 + omega_y^2 in the body frame."""
-    return (base_ang_vel(env)[:, :2] ** 2).sum(dim=1)
-
-
 def feet_contact_force_min(env: ManagerBasedRlEnv, force_cap: float) -> torch.Tensor:
     """clip(min_i ||F_i||, 0, F_c): rewards every foot carrying at least F_c."""
     return contact_forces(env, group="feet").norm(dim=-1).amin(dim=1).clamp(0.0, force_cap)
-
-
-class JointAccelerationL2:
-    """sum_j qdd_j^2, qdd by finite difference of the joint velocity over the control step.
-
-    The previous velocity is taken again at reset (after the simulation reset), so a new episode's first step is
-    differenced against its own initial velocity, not the last one of the previous episode.
-    """
-
-    def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
-        self._index = joint_index(env, cfg.params.get("joint_names", LEG_JOINTS))
-        self._previous = env.sim.data.joint_vel[:, self._index].clone()
-        self._env = env
-
-    def __call__(self, env: ManagerBasedRlEnv, joint_names: tuple[str, ...] = LEG_JOINTS) -> torch.Tensor:
-        velocity = env.sim.data.joint_vel[:, self._index]
-        acceleration = (velocity - self._previous) / env.step_dt
-        self._previous.copy_(velocity)
-        return (acceleration**2).sum(dim=1)
-
-    def reset(self, env_mask: torch.Tensor) -> None:
-        velocity = self._env.sim.data.joint_vel[:, self._index]
-        torch.where(env_mask[:, None], velocity, self._previous, out=self._previous)
 
 
 class FeetAirTime:
