@@ -7,6 +7,22 @@ from typing import Any
 ACTOR_CLASS = "tac_loco.rl.models:TacLocoActor"
 CRITIC_CLASS = "tac_loco.rl.models:TwoHeadCritic"
 ALGORITHM_CLASS = "tac_loco.rl.ppo:TwoStreamPPO"
+PPO_HYPERPARAMETERS = {
+    "learning_rate": 1e-3,
+    "schedule": "adaptive",
+    "desired_kl": 0.01,
+    "clip_param": 0.2,
+    "gamma": 0.99,
+    "lam": 0.95,
+    "num_learning_epochs": 5,
+    "num_mini_batches": 4,
+    "value_loss_coef": 1.0,
+    "use_clipped_value_loss": True,
+    "entropy_coef": 0.01,
+    "max_grad_norm": 1.0,
+}
+"""The paper's PPO table (learning rate, adaptive schedule, KL, clip, discount, GAE, epochs, mini-batches); the
+loss coefficients and the gradient clip are rsl_rl's usual locomotion values (the paper gives none)."""
 
 
 def tac_loco_train_cfg(
@@ -87,17 +103,8 @@ def tac_loco_train_cfg(
             "beta_steps": beta_steps,
             "adaptation_interval": adaptation_interval,
             "roa_coef_schedule": list(roa_coef_schedule),
+            **PPO_HYPERPARAMETERS,
             "learning_rate": learning_rate,
-            "schedule": "adaptive",
-            "desired_kl": 0.01,
-            "clip_param": 0.2,
-            "gamma": 0.99,
-            "lam": 0.95,
-            "num_learning_epochs": 5,
-            "num_mini_batches": 4,
-            "value_loss_coef": 1.0,
-            "use_clipped_value_loss": True,
             "entropy_coef": entropy_coef,
-            "max_grad_norm": 1.0,
         },
     }

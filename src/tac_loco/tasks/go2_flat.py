@@ -119,6 +119,8 @@ def go2_flat_rl_cfg(
     """Plain rsl_rl PPO with MLP actor and critic (Isaac Lab's ``UnitreeGo2FlatPPORunnerCfg`` sizes and
     hyperparameters); ``env`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
     and ``tf32`` as in ``tac_loco_train_cfg``."""
+    from tac_loco.rl.config import PPO_HYPERPARAMETERS  # lazily: registering task ids must not import the learner
+
     return {
         "seed": 1,
         "num_steps_per_env": 24,
@@ -139,19 +141,5 @@ def go2_flat_rl_cfg(
             "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
         },
         "critic": {"class_name": "MLPModel", "hidden_dims": [128, 128, 128], "activation": "elu"},
-        "algorithm": {
-            "class_name": "PPO",
-            "learning_rate": 1.0e-3,
-            "schedule": "adaptive",
-            "desired_kl": 0.01,
-            "clip_param": 0.2,
-            "gamma": 0.99,
-            "lam": 0.95,
-            "num_learning_epochs": 5,
-            "num_mini_batches": 4,
-            "value_loss_coef": 1.0,
-            "use_clipped_value_loss": True,
-            "entropy_coef": 0.01,
-            "max_grad_norm": 1.0,
-        },
+        "algorithm": {"class_name": "PPO", **PPO_HYPERPARAMETERS},
     }
