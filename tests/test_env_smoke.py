@@ -48,7 +48,7 @@ def test_exploded_env_is_reset_and_reported(env):
     obs, reward, dones, extras = env.step(torch.zeros(2, env.num_actions))
     assert dones[1] and env.termination_manager.term_dones[:, -2].tolist() == [False, True]  # the nonfinite column
     assert extras["log"]["Episode_Termination/nonfinite"].item() > 0.0
-    assert torch.isfinite(reward).all() and all(torch.isfinite(obs[g]).all() for g in obs)
+    assert torch.isfinite(reward).all() and all(torch.isfinite(value).all() for value in obs.values())
     assert not env.sim.nonfinite_envs().any()
 
 

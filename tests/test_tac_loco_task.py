@@ -18,7 +18,7 @@ def test_variant_builds_and_steps_100_times(variant):
     for _ in range(100):
         obs, reward, _dones, extras = env.step(torch.rand(2, env.num_actions) * 2.0 - 1.0)
         assert torch.isfinite(reward).all()
-    assert all(torch.isfinite(obs[group]).all() for group in obs)
+    assert all(torch.isfinite(value).all() for value in obs.values())
     assert extras["reward_groups"].shape == (2, 2)
     assert env.num_actions == (18 if variant == "fixed_gripper" else 19)
     assert ("tactile" in obs) == (variant not in ("proprio", "fixed_gripper"))
