@@ -27,6 +27,7 @@ import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from tac_loco.agent_cfg import register_agent_group
 from tac_loco.run_checks import check_run_cfg
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
@@ -50,7 +51,7 @@ def train(cfg: DictConfig) -> Path:
 def run(cfg: DictConfig) -> TrainOutcome:
     """Check the config, build the env and runner, train, export; prints where everything went."""
     check_run_cfg(cfg, "train")
-    from tac_loco.envs.registry import rl_cfg
+    from tac_loco.agent_cfg import learner_cfg
     from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
     from tac_loco.rl.checkpoint import checkpoint_task_id_of, load_checkpoint
     from tac_loco.rl.export import export_env_policy
@@ -73,10 +74,10 @@ def run(cfg: DictConfig) -> TrainOutcome:
                 f"(task={cfg.task.name}): a checkpoint continues only its own task, with or without train.fresh_envs"
             )
 
-    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     variant = cfg.task.name
-    train_cfg = rl_cfg(cfg.task.id)(
-        env,
+    train_cfg = learner_cfg(
+        cfg,
+        seed=cfg.seed,
         max_iterations=iterations,
         save_interval=cfg.train.save_interval,
         experiment_name=variant,
@@ -85,7 +86,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
         print_model=cfg.train.print_model,
         tf32=cfg.train.tf32,
     )
-    train_cfg["seed"] = cfg.seed
+    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     run_dir = _run_dir(cfg, variant, resume, checkpoint)
     run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
@@ -197,6 +198,9 @@ def _print_summary(
         "(interval checkpoints hold no env state: resume them with train.fresh_envs=true)",
     ]
     print("train: done\n  " + "\n  ".join(lines), flush=True)
+
+
+register_agent_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)

@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> dict:
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
         env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
-        train_cfg = rl_cfg(args.task)(env, logger="tensorboard")
+        train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard")
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
         runner.learn(args.warmup)

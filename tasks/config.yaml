@@ -1,6 +1,7 @@
 # Root of the Hydra config tree shared by train.py and play.py. Pick a task with task=<name> (a file in task/).
 defaults:
   - task: tac_loco
+  - optional agent: ${task}   # the task's learner config (tac_loco.agent_cfg): agent.algorithm.learning_rate=5e-4 ...
   - _self_
   - override hydra/job_logging: disabled    # keep library INFO logs (onnx export, ...) off the console
   - override hydra/hydra_logging: disabled

@@ -62,7 +62,7 @@ def test_a_masked_go2_step_reads_nothing_back_to_the_host(env, monkeypatch):
 
 
 def test_go2_flat_learner_is_plain_ppo(env):
-    cfg = rl_cfg(GO2_FLAT_TASK_ID)(env, max_iterations=1, experiment_name="go2_flat")
+    cfg = rl_cfg(GO2_FLAT_TASK_ID)(env.cfg, max_iterations=1, experiment_name="go2_flat")
     assert cfg["algorithm"]["class_name"] == "PPO" and cfg["actor"]["class_name"] == "MLPModel"
     with pytest.raises(ValueError, match="has no registered learner config"):
         rl_cfg("TacLoco-Nope-v0")

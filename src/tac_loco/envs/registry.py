@@ -13,9 +13,9 @@ from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 
 RlCfgFactory = Callable[..., dict[str, Any]]
-"""``factory(env, *, max_iterations, save_interval, experiment_name, run_name, logger, print_model, tf32) -> dict``:
-an rsl_rl ``OnPolicyRunner`` train config for the built env (it may read the env's observation groups and action
-terms); every keyword has a default."""
+"""``factory(env_cfg, *, max_iterations, save_interval, experiment_name, run_name, logger, print_model, tf32) ->
+dict``: an rsl_rl ``OnPolicyRunner`` train config for the task's env config (it may read its observation groups and
+action terms, so no simulation is needed: Hydra's ``agent`` tree is built from it); every keyword has a default."""
 _RL_CFG_FACTORIES: dict[str, RlCfgFactory] = {}
 
 
@@ -37,6 +37,11 @@ def register_task(
     )
     if rl_cfg_factory is not None:
         _RL_CFG_FACTORIES[task_id] = rl_cfg_factory
+
+
+def rl_cfg_task_ids() -> list[str]:
+    """The task ids registered with a learner config."""
+    return sorted(_RL_CFG_FACTORIES)
 
 
 def rl_cfg(task_id: str) -> RlCfgFactory:

@@ -96,7 +96,10 @@ def runner_from_checkpoint(path: Path, env):
     from tac_loco.rl.runner import TacLocoRunner
 
     checkpoint = load_checkpoint(path, "policy")
-    train_cfg = rl_cfg(checkpoint_task_id_of(checkpoint, path))(env)
+    train_cfg = rl_cfg(checkpoint_task_id_of(checkpoint, path))(env.cfg)
+    saved_agent = ((checkpoint.get("infos") or {}).get("config") or {}).get("agent")
+    if saved_agent:  # the learner the run trained, with its command-line overrides
+        train_cfg.update(saved_agent)
     runner = TacLocoRunner(env, train_cfg, log_dir=None, device=env.device, run_config={})
     runner.load_checkpoint_dict(checkpoint, load_cfg={"actor": True})
     return runner

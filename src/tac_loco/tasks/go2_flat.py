@@ -106,7 +106,7 @@ def go2_flat_env_cfg() -> ManagerBasedRlEnvCfg:
 
 
 def go2_flat_rl_cfg(
-    env: Any,
+    env_cfg: ManagerBasedRlEnvCfg,
     *,
     max_iterations: int = 1500,
     save_interval: int = 50,
@@ -117,7 +117,7 @@ def go2_flat_rl_cfg(
     tf32: bool = False,
 ) -> dict[str, Any]:
     """Plain rsl_rl PPO with MLP actor and critic (Isaac Lab's ``UnitreeGo2FlatPPORunnerCfg`` sizes and
-    hyperparameters); ``env`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
+    hyperparameters); ``env_cfg`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
     and ``tf32`` as in ``tac_loco_train_cfg``."""
     from tac_loco.rl.config import PPO_HYPERPARAMETERS  # lazily: registering task ids must not import the learner
 

@@ -3,7 +3,7 @@
 import functools
 from typing import Any
 
-from tac_loco.envs import register_task
+from tac_loco.envs import ManagerBasedRlEnvCfg, register_task
 from tac_loco.tasks.tac_loco.env_cfg import TASK_IDS, TacLocoTaskCfg, tac_loco_env_cfg, variant_cfg
 
 
@@ -11,13 +11,12 @@ def _factory(variant: str):
     return tac_loco_env_cfg(variant_cfg(variant))
 
 
-def tac_loco_rl_cfg(env: Any, **run: Any) -> dict[str, Any]:
-    """The paper's two-stream PPO config, shaped by the env: a tactile branch when the env observes the tactile
+def tac_loco_rl_cfg(env_cfg: ManagerBasedRlEnvCfg, **run: Any) -> dict[str, Any]:
+    """The paper's two-stream PPO config, shaped by the env config: a tactile branch when it observes the tactile
     group, a gripper output when it has a gripper action term; ``run`` holds the runner settings."""
     from tac_loco.rl import tac_loco_train_cfg  # lazily: registering ids must not import the learner
 
-    tactile = "tactile" in env.get_observations()
-    return tac_loco_train_cfg(tactile=tactile, gripper="gripper" in env.action_manager.term_dims, **run)
+    return tac_loco_train_cfg(tactile="tactile" in env_cfg.observations, gripper="gripper" in env_cfg.actions, **run)
 
 
 for _variant, _task_id in TASK_IDS.items():
