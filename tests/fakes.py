@@ -30,6 +30,7 @@ from tac_loco.robots.go2_wx250s import (
     NOMINAL_TRUNK_HEIGHT,
     RobotCfg,
 )
+from tac_loco.utils.masked import as_env_mask, per_env_rows
 from tac_loco.utils.names import columns_of
 
 BODY_NAMES = ["base", "fingers_link", "FL_calf", "FR_calf", "RL_calf", "RR_calf"]
@@ -105,13 +106,8 @@ class FakeSimulation:
         self.step_count += 1
 
     def reset_envs(self, env_ids: torch.Tensor, **state: torch.Tensor | None) -> None:
-        mask = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device).index_fill_(0, env_ids, True)
-        rows = {}
-        for name, value in state.items():
-            if value is not None:
-                rows[name] = torch.zeros(self.num_envs, *value.shape[1:], device=self.device)
-                rows[name][env_ids] = value
-        self.reset_masked(mask, **rows)
+        rows = {name: per_env_rows(value, env_ids, self.num_envs) for name, value in state.items() if value is not None}
+        self.reset_masked(as_env_mask(env_ids, self.num_envs, self.device), **rows)
 
     def reset_masked(
         self,

@@ -25,6 +25,33 @@ PPO_HYPERPARAMETERS = {
 loss coefficients and the gradient clip are rsl_rl's usual locomotion values (the paper gives none)."""
 
 
+def runner_settings(
+    *,
+    num_steps_per_env: int,
+    max_iterations: int,
+    save_interval: int,
+    experiment_name: str,
+    run_name: str = "",
+    logger: str = "tensorboard",
+    print_model: bool = False,
+    tf32: bool = False,
+) -> dict[str, Any]:
+    """The keys of an rsl_rl train config that describe the run rather than the learner (shared by every task's
+    learner-config factory; ``train.py`` sets them from ``train.*``)."""
+    return {
+        "seed": 1,
+        "num_steps_per_env": num_steps_per_env,
+        "max_iterations": max_iterations,
+        "save_interval": save_interval,
+        "experiment_name": experiment_name,
+        "run_name": run_name,
+        "logger": logger,
+        "check_for_nan": True,
+        "print_model": print_model,
+        "tf32": tf32,
+    }
+
+
 def tac_loco_train_cfg(
     *,
     tactile: bool = True,
@@ -62,17 +89,18 @@ def tac_loco_train_cfg(
     }
     if tactile:
         obs_groups["tactile"] = ["tactile"]
+    run = runner_settings(
+        num_steps_per_env=num_steps_per_env,
+        max_iterations=max_iterations,
+        save_interval=save_interval,
+        experiment_name=experiment_name,
+        run_name=run_name,
+        logger=logger,
+        print_model=print_model,
+        tf32=tf32,
+    )
     return {
-        "seed": 1,
-        "num_steps_per_env": num_steps_per_env,
-        "max_iterations": max_iterations,
-        "save_interval": save_interval,
-        "experiment_name": experiment_name,
-        "run_name": run_name,
-        "logger": logger,
-        "check_for_nan": True,
-        "print_model": print_model,
-        "tf32": tf32,
+        **run,
         "obs_groups": obs_groups,
         "actor": {
             "class_name": ACTOR_CLASS,

@@ -119,19 +119,21 @@ def go2_flat_rl_cfg(
     """Plain rsl_rl PPO with MLP actor and critic (Isaac Lab's ``UnitreeGo2FlatPPORunnerCfg`` sizes and
     hyperparameters); ``env_cfg`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
     and ``tf32`` as in ``tac_loco_train_cfg``."""
-    from tac_loco.rl.config import PPO_HYPERPARAMETERS  # lazily: registering task ids must not import the learner
+    # lazily: registering task ids must not import the learner
+    from tac_loco.rl.config import PPO_HYPERPARAMETERS, runner_settings
 
+    run = runner_settings(
+        num_steps_per_env=24,
+        max_iterations=max_iterations,
+        save_interval=save_interval,
+        experiment_name=experiment_name,
+        run_name=run_name,
+        logger=logger,
+        print_model=print_model,
+        tf32=tf32,
+    )
     return {
-        "seed": 1,
-        "num_steps_per_env": 24,
-        "max_iterations": max_iterations,
-        "save_interval": save_interval,
-        "experiment_name": experiment_name,
-        "run_name": run_name,
-        "logger": logger,
-        "check_for_nan": True,
-        "print_model": print_model,
-        "tf32": tf32,
+        **run,
         "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
         "actor": {
             "class_name": "MLPModel",
