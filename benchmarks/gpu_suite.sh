@@ -1,53 +1,92 @@
 #!/usr/bin/env bash
-# GPU benchmark suite, run on the device machine from the repository root: bash benchmarks/gpu_suite.sh PART
-# Each benchmark's JSON line goes to $OUT/results.jsonl (tagged with the suite step), stderr to $OUT/log.txt.
-# Part bench: env and train at 4096 envs (and the same for the code in .before/, an older commit's src and
-# benchmarks, when present), the physics kernel profile, 8192 and 16384 envs, then solver-option sweeps.
-# env.py also reports sim.step() alone and the host syncs of one env step.
+# The GPU session plan, run on the device machine from the repository root.
+#
+#   bash benchmarks/gpu_suite.sh start WAIT_S   # launch the plan in the background (setsid), wait, collect
+#   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect
+#   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
+#
+# The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
+# other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
+# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt, train.log, the training run's
+# latest checkpoint without its env state (tac_loco.rl.slim) and run.tar (tensorboard events, exported policy, config).
+# .before/ holds an older commit's src and benchmarks for the before/after pairs.
 set -uo pipefail
+S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
-mkdir -p "$OUT"
+TRAIN_MIN=${TRAIN_MIN:-6}
+SOAK_MIN=${SOAK_MIN:-6}
+RUN=${RUN:-gpu_$(date +%m%d)}
+mkdir -p "$S" "$OUT"
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
 TASK=TacLoco-Go2-WX250s-Tactile-v0
 
 step() {  # step NAME TIMEOUT_S COMMAND...
   local name=$1 limit=$2; shift 2
-  local start=$SECONDS
-  echo "== $name: $*" >> "$OUT/log.txt"
-  timeout "$limit" "$@" > "$OUT/.stdout" 2>> "$OUT/log.txt"
-  local rc=$?
-  local line
-  line=$(tail -1 "$OUT/.stdout" | grep '^{' || true)
-  rm -f "$OUT/.stdout"
-  echo "{\"step\": \"$name\", \"rc\": $rc, \"wall_s\": $((SECONDS - start)), \"result\": ${line:-null}}" >> "$OUT/results.jsonl"
-  echo "$name rc=$rc $((SECONDS - start)) s"
+  local start=$SECONDS line rc
+  echo "== $(date +%T) $name: $*" >> "$S/log.txt"
+  timeout "$limit" "$@" > "$S/$name.stdout" 2>> "$S/log.txt"
+  rc=$?
+  line=$(grep '^{' "$S/$name.stdout" | tail -1 || true)
+  echo "{\"step\": \"$name\", \"rc\": $rc, \"wall_s\": $((SECONDS - start)), \"result\": ${line:-null}}" >> "$S/results.jsonl"
+  echo "$(date +%T) $name rc=$rc $((SECONDS - start)) s" >> "$S/progress.txt"
 }
 
-physics_sweep() {  # physics_sweep NAME ARGS...
-  local name=$1; shift
-  step "sweep_$name" 150 python benchmarks/physics.py --num-envs 4096 --steps 200 --device cuda:0 --tactile "$@"
-}
-
-before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .before/ (an older commit's src)
+before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .before/
   local name=$1 limit=$2; shift 2
-  step "$name" "$limit" env PYTHONPATH="${SITE:-/tmp/site}:$PWD/.before/src" python ".before/$@"
+  [ -d .before/src ] && step "$name" "$limit" env PYTHONPATH="${SITE:-/tmp/site}:$PWD/.before/src" python ".before/$@"
+}
+
+plan() {
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  step env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
+  step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
+  before before_env_4096 240 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 100
+  before before_train_4096 150 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
+  step profile_4096 90 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
+  for n in 16384 8192; do
+    step "env_$n" 150 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
+    step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
+  done
+  step go2_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 --steps 200
+  step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
+  step train_tac_loco $((TRAIN_MIN * 60 + 240)) python train.py task=tac_loco train.log_dir="$S/logs" \
+    train.run_name="$RUN" train.max_minutes="$TRAIN_MIN" train.save_interval=25
+  step soak_4096 $((SOAK_MIN * 60 + 180)) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
+    --device cuda:0 --max-minutes "$SOAK_MIN"
+  step sweep_tolerance_1e-4 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
+    --solver-option tolerance=1e-4
+  touch "$S/plan.done"
+}
+
+collect() {
+  cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
+  cat "$S/progress.txt" 2>/dev/null
+  local run_dir="$S/logs/tac_loco/$RUN" latest
+  [ -d "$run_dir" ] || return 0
+  [ -f "$S/train_tac_loco.stdout" ] && cp "$S/train_tac_loco.stdout" "$OUT/train.log"
+  latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+  [ -n "$latest" ] && python -m tac_loco.rl.slim "$run_dir/$latest" "$OUT/$latest"
+  (cd "$run_dir" && tar -cf "$OUT/run.tar" --exclude='model_*.pt' .)
+  ls -la "$OUT"
+}
+
+wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass
+  local until=$((SECONDS + $1))
+  while [ ! -f "$S/plan.done" ] && [ $SECONDS -lt $until ]; do sleep 5; done
+  [ -f "$S/plan.done" ] && echo "plan done"
 }
 
 case "${1:-}" in
-  bench)  # env and train at 4096 (this code, then the code in .before/), the physics profile, 16384 and 8192
-    nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$OUT/log.txt"
-    step env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 300
-    step train_4096 90 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
-    [ -d .before/src ] && before before_env_4096 80 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 150
-    [ -d .before/src ] && before before_train_4096 80 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
-    step profile_4096 60 python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
-    for n in 16384 8192; do
-      step "env_$n" 70 python benchmarks/env.py --task $TASK --num-envs $n --device cuda:0 --steps 100
-      step "train_$n" 80 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
-    done
-    physics_sweep broadphase_sap_tile --mjw-option broadphase=1
-    physics_sweep tolerance_1e-4 --solver-option tolerance=1e-4
-    ;;
-  *)
-    echo "usage: bash benchmarks/gpu_suite.sh bench" >&2; exit 2 ;;
+  plan) plan ;;
+  start)
+    rm -rf "$S" && mkdir -p "$S"
+    setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" SOAK_MIN="$SOAK_MIN" RUN="$RUN" bash "$0" plan \
+      > "$S/plan.out" 2>&1 < /dev/null &
+    wait_for "${2:-500}"; collect ;;
+  wait) wait_for "${2:-500}"; collect ;;
+  stop)
+    # the python process itself (not the timeout wrapping it, which would add a SIGTERM: a second signal aborts)
+    pkill -INT -f "^python train.py" && for _ in $(seq 60); do pgrep -f "^python train.py" >/dev/null || break; sleep 2; done
+    collect ;;
+  *) echo "usage: bash benchmarks/gpu_suite.sh start|wait [SECONDS] | stop" >&2; exit 2 ;;
 esac

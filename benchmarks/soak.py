@@ -32,9 +32,15 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--env-steps", type=int, default=2000, help="total env-steps (control steps x envs)")
     parser.add_argument("--device", default="cuda:0" if torch.cuda.is_available() else "cpu")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--max-minutes", type=float, default=None, help="stop early after this wall-clock time, reporting the counts"
+    )
     args = parser.parse_args(argv)
     if args.num_envs < 1 or args.env_steps < args.num_envs:
         raise SystemExit("--num-envs must be >= 1 and --env-steps at least --num-envs")
+    if args.max_minutes is not None and args.max_minutes <= 0:
+        raise SystemExit(f"--max-minutes must be > 0, got {args.max_minutes}")
+    deadline = float("inf") if args.max_minutes is None else time.perf_counter() + 60.0 * args.max_minutes
 
     steps = args.env_steps // args.num_envs
     error = None
@@ -60,6 +66,9 @@ def main(argv: list[str] | None = None) -> dict:
                 done_steps = step + 1
                 if step % max(steps // 10, 1) == 0:
                     print(f"soak: {done_steps * args.num_envs}/{steps * args.num_envs} env-steps", file=sys.stderr)
+                if step % 100 == 99 and time.perf_counter() > deadline:
+                    print(f"soak: --max-minutes {args.max_minutes} reached, stopping", file=sys.stderr)
+                    break
         except Exception as exception:  # noqa: BLE001  (a crash is the finding: report it, keep the counts)
             error = "".join(traceback.format_exception_only(exception)).strip()
             traceback.print_exc()
@@ -73,6 +82,7 @@ def main(argv: list[str] | None = None) -> dict:
         "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
         "num_envs": args.num_envs,
         "env_steps": env_steps,
+        "env_steps_asked": steps * args.num_envs,
         "episodes": int(episodes),
         "crashes": 0 if error is None else 1,
         "error": error,

@@ -46,3 +46,11 @@ def test_train_benchmark_counts_every_ranks_steps(tmp_path) -> None:
     rate, seconds = first["env_steps_per_s"], first["iteration_s"] * first["iterations"]
     rounding = 0.05 * seconds + rate * 0.5e-4 * first["iterations"]
     assert abs(rate * seconds - steps_of_all_ranks) <= rounding + 1e-6 * steps_of_all_ranks
+
+
+def test_soak_stops_on_its_time_budget_with_the_counts_so_far(capsys):
+    argv = ["--num-envs", "2", "--env-steps", "400", "--device", "cpu", "--max-minutes", "0.0001"]
+    result = load("soak").main(argv)
+    assert result["env_steps"] == 200 and result["env_steps_asked"] == 400  # checked every 100 control steps
+    assert result["crashes"] == 0 and result["rewards_and_observations_finite"]
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1]) == result
