@@ -75,11 +75,35 @@ def test_one_training_iteration_on_the_cpu(tmp_path):
             overrides=["task=go2_flat", "sim.device=cpu", "env.num_envs=2", "train.max_iterations=1",
                        f"train.log_dir={tmp_path}", "train.run_name=run"],
         )
-    assert cfg.train.export is False  # the task file turns the TAC-LOCO exporter off
     checkpoint = train.train(cfg)
     assert checkpoint == tmp_path / "go2_flat" / "run" / "model_0.pt" and checkpoint.is_file()
     saved = torch.load(checkpoint, weights_only=False)
     assert saved["infos"]["config"]["task"]["id"] == GO2_FLAT_TASK_ID
+    exported = checkpoint.parent / "exported"
+    assert sorted(path.name for path in exported.iterdir()) == ["policy.json", "policy.onnx", "policy.pt"]
+
+
+def test_the_exported_mlp_policy_acts_like_the_checkpoint(env, tmp_path):
+    import json
+
+    from onnx.reference import ReferenceEvaluator
+
+    from tac_loco.rl.checkpoint import load_inference_policy
+    from tac_loco.rl.export import export_env_policy
+    from tac_loco.rl.runner import TacLocoRunner
+
+    cfg = rl_cfg(GO2_FLAT_TASK_ID)(env.cfg, max_iterations=1, experiment_name="go2_flat")
+    runner = TacLocoRunner(env, cfg, log_dir=None, device="cpu", run_config={})
+    paths = export_env_policy(runner, env, tmp_path)
+    spec = json.loads(paths["spec"].read_text())
+    assert [segment["groups"] for segment in spec["input"]["segments"]] == [["policy"]]
+    assert spec["input"]["dim"] == 48 and spec["output"]["dim"] == 12 and "heads" not in spec["actions"]
+    assert spec["actions"]["joints"] == list(LEG_JOINTS) and spec["input"]["segments"][0]["normalization"] is None
+    obs = env.get_observations()
+    expected = runner.get_inference_policy(device="cpu")(obs)
+    assert torch.allclose(load_inference_policy(paths["torchscript"], env)(obs), expected, atol=1e-5)
+    (onnx_actions,) = ReferenceEvaluator(str(paths["onnx"])).run(None, {"obs": obs["policy"].numpy()})
+    assert torch.allclose(torch.from_numpy(onnx_actions), expected, atol=1e-4)
 
 
 def test_the_mjcf_files_ship_in_a_non_editable_install(tmp_path):

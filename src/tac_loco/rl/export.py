@@ -1,9 +1,10 @@
-"""Export the deployable policy (history path, normalisation inside) as TorchScript, ONNX and a JSON I/O spec.
+"""Export the deployable policy (normalisation inside) as TorchScript, ONNX and a JSON I/O spec.
 
 Every file is written atomically (a temporary file beside it, then renamed), so a crash mid-export leaves the
-previous export whole. The exported model takes one flat float32 vector per control step, [actor groups |
-tactile groups | history groups] in that order, and returns the raw actions; a 50 Hz controller turns them into
-joint targets as ``target = default_pose + scale * action`` in the joint order of the spec.
+previous export whole. The exported model takes one flat float32 vector per control step and returns the raw
+actions; a 50 Hz controller turns them into joint targets as ``target = default_pose + scale * action`` in the
+joint order of the spec. Two actors export: the TAC-LOCO actor (its history path, on [actor groups | tactile
+groups | history groups]) and rsl_rl's ``MLPModel`` (plain PPO tasks such as the Go2 flat one, on its groups).
 
 From any training checkpoint (``train.py`` exports the last one itself): ``python -m tac_loco.export``.
 """
@@ -18,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from rsl_rl.models import MLPModel
 from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.rl.models import DeployPolicy, TacLocoActor
@@ -32,10 +34,33 @@ TERM_PROCESSING = (
 )
 
 
-def _actor_of(runner_or_policy: OnPolicyRunner | TacLocoActor) -> TacLocoActor:
-    if isinstance(runner_or_policy, OnPolicyRunner):
-        return runner_or_policy.alg.get_policy()
-    return runner_or_policy
+ExportableActor = TacLocoActor | MLPModel
+
+
+def _actor_of(runner_or_policy: OnPolicyRunner | ExportableActor) -> ExportableActor:
+    actor = runner_or_policy.alg.get_policy() if isinstance(runner_or_policy, OnPolicyRunner) else runner_or_policy
+    if not isinstance(actor, TacLocoActor | MLPModel):
+        raise TypeError(f"cannot export a {type(actor).__name__}: the exporter knows TacLocoActor and MLPModel")
+    return actor
+
+
+def _deploy_modules(actor: ExportableActor) -> tuple[torch.nn.Module, torch.nn.Module]:
+    """CPU copies of ``actor`` for TorchScript and for ONNX, both on the flat input vector, in eval mode."""
+    if isinstance(actor, TacLocoActor):
+        model = DeployPolicy(actor).to("cpu").eval()
+        return model, model
+    return actor.as_jit().to("cpu").eval(), actor.as_onnx(verbose=False).to("cpu").eval()
+
+
+def _segments(actor: ExportableActor) -> list[tuple[str, list[str], int, torch.nn.Module | None]]:
+    """The flat input's segments: name, observation groups, size, normaliser."""
+    if isinstance(actor, MLPModel):
+        return [("policy", list(actor.obs_groups), actor.obs_dim, actor.obs_normalizer)]
+    return [
+        ("proprio_commands", actor.obs_groups, actor.obs_dim, actor.obs_normalizer),
+        ("tactile", actor.tactile_groups, actor.tactile_dim, None),
+        ("history", actor.history_groups, actor.history_dim, actor.history_normalizer),
+    ]
 
 
 def _normalization(module: torch.nn.Module) -> dict[str, Any] | None:
@@ -100,17 +125,12 @@ def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
 
 
 def observation_spec(
-    actor: TacLocoActor, group_terms: Mapping[str, list[dict[str, Any]]] | None = None
+    actor: ExportableActor, group_terms: Mapping[str, list[dict[str, Any]]] | None = None
 ) -> list[dict[str, Any]]:
     """The flat input vector segment by segment: name, observation groups, offset, size, normalisation; with
     ``group_terms`` (``env_observation_terms``) also every term, its offset made absolute."""
-    segments = [
-        ("proprio_commands", actor.obs_groups, actor.obs_dim, actor.obs_normalizer),
-        ("tactile", actor.tactile_groups, actor.tactile_dim, None),
-        ("history", actor.history_groups, actor.history_dim, actor.history_normalizer),
-    ]
     spec, offset = [], 0
-    for name, groups, dim, normalizer in segments:
+    for name, groups, dim, normalizer in _segments(actor):
         if dim == 0:
             continue
         segment = {
@@ -127,15 +147,17 @@ def observation_spec(
                 segment["terms"] += [{**t, "group": group, "offset": group_offset + t["offset"]} for t in terms]
                 group_offset += sum(math.prod(t["shape"]) for t in terms)
             if group_offset - offset != dim:
-                raise ValueError(f"segment {name!r}: the env's terms of {groups} give {group_offset - offset} dims, "
-                                 f"the policy takes {dim}")  # fmt: skip
+                raise ValueError(
+                    f"segment {name!r}: the env's terms of {groups} give {group_offset - offset} dims, "
+                    f"the policy takes {dim}"
+                )
         spec.append(segment)
         offset += dim
     return spec
 
 
 def export_policy(
-    runner_or_policy: OnPolicyRunner | TacLocoActor,
+    runner_or_policy: OnPolicyRunner | ExportableActor,
     out_dir: str | Path,
     action_scale: float | Sequence[float],
     default_joint_pos: Mapping[str, float] | Sequence[float],
@@ -152,7 +174,10 @@ def export_policy(
     the taxel ordering and normalisation.
     """
     actor = _actor_of(runner_or_policy)
-    num_actions = sum(actor.head_outputs)
+    scripted_model, onnx_model = _deploy_modules(actor)
+    input_size = onnx_model.get_dummy_inputs()[0].shape[-1]
+    with torch.no_grad():
+        num_actions = scripted_model(torch.zeros(1, input_size)).shape[-1]
     joints = list(ACTUATED_JOINTS[:num_actions] if joint_names is None else joint_names)
     if len(joints) != num_actions:
         raise ValueError(f"{len(joints)} joint names for a policy with {num_actions} actions")
@@ -165,36 +190,37 @@ def export_policy(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    model = DeployPolicy(actor).to("cpu").eval()
     paths = {"torchscript": out / "policy.pt", "onnx": out / "policy.onnx", "spec": out / "policy.json"}
     with atomic_path(paths["torchscript"]) as temporary:
-        torch.jit.script(model).save(str(temporary))
+        torch.jit.script(scripted_model).save(str(temporary))
     with atomic_path(paths["onnx"]) as temporary:
-        _export_onnx(model, temporary)
+        _export_onnx(onnx_model, temporary)
+    actions: dict[str, Any] = {
+        "target": "default_joint_pos + scale * action",
+        "joints": joints,
+        "scale": scale,
+        "default_joint_pos": default,
+    }
+    if isinstance(actor, TacLocoActor):
+        actions["heads"] = {"legs": actor.head_outputs[0], "arm_gripper": actor.head_outputs[1]}
     spec = {
         "control_hz": CONTROL_HZ,
         "input": {
-            "name": model.input_names[0],
-            "dim": model.input_size,
+            "name": onnx_model.input_names[0],
+            "dim": input_size,
             "dtype": "float32",
             "segments": observation_spec(actor, group_terms),
             "term_processing": TERM_PROCESSING,
             "tactile": tactile,
         },
-        "output": {"name": model.output_names[0], "dim": num_actions, "dtype": "float32"},
-        "actions": {
-            "target": "default_joint_pos + scale * action",
-            "joints": joints,
-            "scale": scale,
-            "default_joint_pos": default,
-            "heads": {"legs": actor.head_outputs[0], "arm_gripper": actor.head_outputs[1]},
-        },
+        "output": {"name": onnx_model.output_names[0], "dim": num_actions, "dtype": "float32"},
+        "actions": actions,
     }
     atomic_write_text(paths["spec"], json.dumps(spec, indent=2))
     return paths
 
 
-def _export_onnx(model: DeployPolicy, path: Path) -> None:
+def _export_onnx(model: torch.nn.Module, path: Path) -> None:
     """ONNX opset 18 with a dynamic batch, weights inside the one file."""
     torch.onnx.export(
         model,
@@ -230,12 +256,21 @@ def tactile_spec(env) -> dict[str, Any] | None:
     }
 
 
-def export_env_policy(runner_or_policy: OnPolicyRunner | TacLocoActor, env, out_dir: str | Path) -> dict[str, Path]:
+def export_env_policy(
+    runner_or_policy: OnPolicyRunner | ExportableActor, env, out_dir: str | Path
+) -> dict[str, Path]:
     """``export_policy`` with the action mapping (joint order, scales, default pose) of ``env``'s action terms, the
     per-term layout of its observations and its tactile sensor's ordering and normalisation."""
     scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
     joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
     default = dict(zip(env.sim.joint_names, env.sim.default_joint_pos.tolist(), strict=True))
-    return export_policy(runner_or_policy, out_dir, action_scale=scale, default_joint_pos=default, joint_names=joints,
-                         group_terms=env_observation_terms(env), tactile=tactile_spec(env))  # fmt: skip
+    return export_policy(
+        runner_or_policy,
+        out_dir,
+        action_scale=scale,
+        default_joint_pos=default,
+        joint_names=joints,
+        group_terms=env_observation_terms(env),
+        tactile=tactile_spec(env),
+    )
 
