@@ -7,16 +7,18 @@
 #
 # The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
-# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt, train.log, the training run's
-# latest checkpoint without its env state (tac_loco.rl.slim) and run.tar (tensorboard events, exported policy, config).
+# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt and, per training run, its
+# stdout, its latest checkpoint without env state (tac_loco.rl.slim) and <task>.tar (events, exported policy, config).
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
 TRAIN_MIN=${TRAIN_MIN:-6}
 SOAK_MIN=${SOAK_MIN:-6}
+GO2_MIN=${GO2_MIN:-3}
 RUN=${RUN:-gpu_$(date +%m%d)}
 mkdir -p "$S" "$OUT"
+BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
 TASK=TacLoco-Go2-WX250s-Tactile-v0
 
@@ -53,20 +55,25 @@ plan() {
     train.run_name="$RUN" train.max_minutes="$TRAIN_MIN" train.save_interval=25
   step soak_4096 $((SOAK_MIN * 60 + 180)) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN"
+  step train_go2_flat $((GO2_MIN * 60 + 180)) python train.py task=go2_flat train.log_dir="$S/logs" \
+    train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   step sweep_tolerance_1e-4 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
     --solver-option tolerance=1e-4
   touch "$S/plan.done"
 }
 
-collect() {
+collect() {  # results, log, and per training run: its stdout, latest checkpoint (slim) and <task>.tar (rest of the run)
   cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
   cat "$S/progress.txt" 2>/dev/null
-  local run_dir="$S/logs/tac_loco/$RUN" latest
-  [ -d "$run_dir" ] || return 0
-  [ -f "$S/train_tac_loco.stdout" ] && cp "$S/train_tac_loco.stdout" "$OUT/train.log"
-  latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
-  [ -n "$latest" ] && python -m tac_loco.rl.slim "$run_dir/$latest" "$OUT/$latest"
-  (cd "$run_dir" && tar -cf "$OUT/run.tar" --exclude='model_*.pt' .)
+  local run_dir task latest
+  for run_dir in "$S"/logs/*/"$RUN"; do
+    [ -d "$run_dir" ] || continue
+    task=$(basename "$(dirname "$run_dir")")
+    [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$OUT/train_$task.log"
+    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    [ -n "$latest" ] && python -m tac_loco.rl.slim "$run_dir/$latest" "$OUT/${task}_$latest"
+    tar -cf "$OUT/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
+  done
   ls -la "$OUT"
 }
 
@@ -78,10 +85,11 @@ wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass
 
 case "${1:-}" in
   plan) plan ;;
-  start)
-    rm -rf "$S" && mkdir -p "$S"
-    setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" SOAK_MIN="$SOAK_MIN" RUN="$RUN" bash "$0" plan \
-      > "$S/plan.out" 2>&1 < /dev/null &
+  start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
+    rm -rf "$S" && mkdir -p "$S/repo"
+    tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
+    (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" \
+      SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" RUN="$RUN" bash benchmarks/gpu_suite.sh plan > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
   wait) wait_for "${2:-500}"; collect ;;
   stop)
