@@ -88,7 +88,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
     )
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
     run_dir = _run_dir(cfg, variant, resume, checkpoint)
-    run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}
+    run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}  # type: ignore[operator]  # DictConfig -> dict
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
     if resume is not None:
         runner.resume(str(resume), fresh_envs=cfg.train.fresh_envs, checkpoint=checkpoint)
@@ -98,7 +98,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
         run_dir.mkdir(parents=True, exist_ok=True)
         resumed_from = {"resumed_from": str(resume)} if resume is not None else {}
         atomic_write_text(
-            run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.to_container(cfg, resolve=True) | resumed_from)
+            run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.to_container(cfg, resolve=True) | resumed_from)  # type: ignore[operator]  # DictConfig -> dict
         )
     start = runner.current_learning_iteration
     print(

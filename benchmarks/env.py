@@ -25,6 +25,7 @@ import torch
 import warp as wp
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
+from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.tasks import STAND_TASK_ID
 
@@ -87,6 +88,7 @@ def main(argv: list[str] | None = None) -> dict:
     with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
         env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device)
+        assert isinstance(env, ManagerBasedRlEnv)  # registered unwrapped (tac_loco.envs.register_task)
         build_s = time.perf_counter() - start
         torch.manual_seed(0)
         actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=env.device)

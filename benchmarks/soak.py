@@ -21,6 +21,7 @@ import gymnasium
 import torch
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
+from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.managers.termination_manager import NONFINITE, NONFINITE_ACTION
 
@@ -48,6 +49,7 @@ def main(argv: list[str] | None = None) -> dict:
     with stdout_to_stderr():
         torch.manual_seed(args.seed)
         env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device).unwrapped
+        assert isinstance(env, ManagerBasedRlEnv)
         names = env.termination_manager.term_names
         columns = torch.tensor([names.index(NONFINITE), names.index(NONFINITE_ACTION)], device=env.device)
         nonfinite = torch.zeros(2, dtype=torch.long, device=env.device)
@@ -62,7 +64,7 @@ def main(argv: list[str] | None = None) -> dict:
                 episodes += dones.sum()
                 finite_outputs &= torch.isfinite(rewards).all()
                 for value in obs.values():
-                    finite_outputs &= torch.isfinite(value).all()
+                    finite_outputs &= torch.isfinite(value).all()  # type: ignore[arg-type]  # groups: tensors
                 done_steps = step + 1
                 if step % max(steps // 10, 1) == 0:
                     print(f"soak: {done_steps * args.num_envs}/{steps * args.num_envs} env-steps", file=sys.stderr)

@@ -39,7 +39,7 @@ def register_agent_group(task_dir: Path) -> None:
 
     store = ConfigStore.instance()
     for task_file in sorted(Path(task_dir).glob("*.yaml")):
-        task_id = OmegaConf.load(task_file).get("id")
+        task_id = OmegaConf.select(OmegaConf.load(task_file), "id")
         if task_id in rl_cfg_task_ids():
             store.store(group="agent", name=task_file.stem, node=agent_defaults(task_id))
 
@@ -62,7 +62,7 @@ def learner_cfg(cfg: DictConfig, **run: Any) -> dict[str, Any]:
     """The learner config of a composed run config: its ``agent`` tree, type-checked, plus the run keys."""
     if "agent" not in cfg or cfg.agent is None:
         raise RunConfigError(f"task={cfg.task.name} ({cfg.task.id}) registers no learner config, so it cannot train")
-    agent = OmegaConf.to_container(cfg.agent, resolve=True)
+    agent: dict[str, Any] = OmegaConf.to_container(cfg.agent, resolve=True)  # type: ignore[assignment]  # DictConfig -> dict
     check_agent_types(agent, agent_defaults(cfg.task.id))
     return {**agent, **run}
 

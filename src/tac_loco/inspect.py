@@ -73,7 +73,10 @@ def describe(env: ManagerBasedRlEnv) -> dict[str, Any]:
         },
         "curriculum": list(cfg.curriculum),
         "step": {
-            "obs_finite": all(bool(torch.isfinite(value).all()) for value in obs.values(True, True)),
+            "obs_finite": all(
+                bool(torch.isfinite(value).all())  # type: ignore[arg-type]  # leaves_only=True: tensors only
+                for value in obs.values(True, True)
+            ),
             "reward_mean": float(reward.mean()),
             "reward_groups_mean": {
                 group: float(extras["reward_groups"][:, index].mean()) for index, group in enumerate(cfg.rewards)
@@ -116,6 +119,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     with stdout_to_stderr():  # so that stdout carries the description only
         env = gymnasium.make(args.task_id, num_envs=args.num_envs, device=args.device)
+        assert isinstance(env, ManagerBasedRlEnv)  # registered unwrapped (tac_loco.envs.register_task)
         description = describe(env)
     if args.json:
         print(json.dumps(description))

@@ -41,7 +41,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     6. observations, cached for ``get_observations``.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}  # type: ignore[misc]  # gymnasium.Env's is not a ClassVar
 
     def __init__(self, cfg: ManagerBasedRlEnvCfg, sim: Any = None) -> None:
         """Check the whole config, build the simulation from ``cfg.scene`` unless one is given, then the managers.
@@ -137,7 +137,9 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.obs_buf = self.observation_manager.compute()
         return self.obs_buf, self.extras
 
-    def step(self, action: torch.Tensor | np.ndarray) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
+    def step(  # type: ignore[override]  # rsl_rl's four-tuple, not gymnasium's five (see the class docstring)
+        self, action: torch.Tensor | np.ndarray
+    ) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
         """One control step for all envs; ``action`` (num_envs, num_actions), a tensor or a numpy array (e.g.
         ``env.action_space.sample()``), moved to the env's device as float32.
 

@@ -30,7 +30,7 @@ def register_task(
     """
     gymnasium.register(
         id=task_id,
-        entry_point=make_env,
+        entry_point=make_env,  # type: ignore[arg-type]  # gymnasium's EnvCreator takes only **kwargs; these give them
         kwargs={"env_cfg_factory": env_cfg_factory},
         disable_env_checker=True,
         order_enforce=False,

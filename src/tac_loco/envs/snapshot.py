@@ -22,7 +22,7 @@ MODEL_ARRAYS = (
     "shape_material_mu", "body_mass", "body_inv_mass", "body_inertia", "body_inv_inertia", "joint_target_ke",
     "joint_target_kd",
 )
-SKIPPED_KEYS = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
+SKIPPED_KEYS: tuple[str, ...] = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
 SKIPPED_KEYS += ("_curriculum_log", "_reset_order", "host_checks")
 """Back-references, per-step outputs, derived caches (which the next step recomputes) and the device policy."""
 MODEL_FLAGS = (
@@ -33,7 +33,7 @@ MODEL_FLAGS = (
 
 def capture(env) -> dict[str, Any]:
     """A CPU copy of the env's complete dynamic state."""
-    snapshot = {"objects": {}, "warp": {}, "rng": torch.get_rng_state()}
+    snapshot: dict[str, Any] = {"objects": {}, "warp": {}, "rng": torch.get_rng_state()}
     if torch.cuda.is_available():
         snapshot["cuda_rng"] = torch.cuda.get_rng_state_all()
     for path, _owner, _name, value in _walk(env):

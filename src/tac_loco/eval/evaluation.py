@@ -52,6 +52,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     device = resolve_device(cfg.sim.device)
     num_envs = cfg.env.num_envs or min(episodes, CPU_NUM_ENVS if device == "cpu" else GPU_NUM_ENVS)
     traced = check_positive_int("eval.traces", cfg.eval.traces, allow_null=False)
+    assert traced is not None  # allow_null=False
     first_round = min(num_envs, episodes)
     if traced > first_round:
         print(

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, TypeVar
 
 import torch
 
@@ -71,6 +71,7 @@ def check_evaluable(env: ManagerBasedRlEnv, task: str) -> GraspMonitor:
         missing.append(f"GraspMonitor termination '{GRASP_MONITOR}'")
     if missing:
         raise ValueError(f"task {task!r} cannot be evaluated: it has no {' and no '.join(missing)}")
+    assert isinstance(monitor, GraspMonitor)  # else ``missing`` names it
     return monitor
 
 
@@ -242,7 +243,10 @@ class TraceProbe:
         self._samples, self._valid = [], []
 
 
-def _event_instance(env: ManagerBasedRlEnv, cls: type) -> object | None:
+EventT = TypeVar("EventT")
+
+
+def _event_instance(env: ManagerBasedRlEnv, cls: type[EventT]) -> EventT | None:
     """The event term instance of class ``cls``, or None when the task has none."""
     manager = env.event_manager
     instances = [manager.get_term(name) for name in manager.term_names]

@@ -81,7 +81,8 @@ class ActionManager(ManagerBase):
         """Static checks; the joint names are checked against the simulation's when the manager is built."""
         if not cfg:
             raise TermCfgError("actions: no action terms")
-        specs, owner = [], {}
+        specs = []
+        owner: dict[str, str] = {}
         for name, term in cfg.items():
             label = f"action term '{name}'"
             if not term.joint_names:
@@ -99,7 +100,7 @@ class ActionManager(ManagerBase):
             joint_ids(spec.label, spec.cfg.joint_names, env.sim.joint_names)
         super().__init__(cfg, env, specs)
         self._terms = self._bound
-        self.term_dims = {term.name: term.instance.action_dim for term in self._terms}
+        self.term_dims = {term.name: self.term(term.name).action_dim for term in self._terms}
         self.action_dim = sum(self.term_dims.values())
         bounds = np.cumsum([0, *self.term_dims.values()])
         self.term_slices = {

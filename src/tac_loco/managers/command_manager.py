@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import torch
 
@@ -31,7 +31,7 @@ class CommandTerm(ABC):
         self.env = env
 
     @abstractmethod
-    def resample(self, env_mask: torch.Tensor) -> None:
+    def resample(self, env_mask: torch.Tensor, *args: Any, **params: Any) -> None:  # any params: subclasses name theirs
         """Draw new commands for the envs of ``env_mask``; the config's ``params`` arrive as keyword arguments."""
 
     def update(self) -> None:  # noqa: B027  (an optional hook: constant commands keep the no-op)
@@ -69,7 +69,7 @@ class CommandManager(ManagerBase):
 
     def __init__(self, cfg: dict[str, CommandTermCfg], env: ManagerBasedRlEnv) -> None:
         super().__init__(cfg, env, self.resolve(cfg))
-        self._terms: list[Term] = self._bound
+        self._terms: list[Term[CommandTermCfg]] = self._bound
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device) for term in self._terms
         }
@@ -100,13 +100,13 @@ class CommandManager(ManagerBase):
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         """Each command's episode metrics, then a fresh command for the envs of ``env_mask`` (term by term)."""
-        log = {}
+        log: dict[str, torch.Tensor] = {}
         for term in self._terms:
             log |= self._reset_terms((term,), env_mask)
             self._resample(term, env_mask)
         return log
 
-    def _resample(self, term: Term, env_mask: torch.Tensor) -> None:
+    def _resample(self, term: Term[CommandTermCfg], env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""
         seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*term.cfg.resampling_time_range)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()

@@ -38,7 +38,7 @@ class CurriculumManager(ManagerBase):
 
     def __init__(self, cfg: dict[str, CurriculumTermCfg], env: ManagerBasedRlEnv) -> None:
         super().__init__(cfg, env, self.resolve(cfg))
-        self._terms: list[Term] = self._bound
+        self._terms: list[Term[CurriculumTermCfg]] = self._bound
 
     def compute(self, env_mask: torch.Tensor) -> dict[str, Any]:
         log = {}

@@ -64,7 +64,7 @@ class EventManager(ManagerBase):
 
     def __init__(self, cfg: dict[str, EventTermCfg], env: ManagerBasedRlEnv) -> None:
         super().__init__(cfg, env, self.resolve(cfg))
-        self.terms_by_mode: dict[str, list[Term]] = {
+        self.terms_by_mode: dict[str, list[Term[EventTermCfg]]] = {
             mode: [t for t in self._bound if t.cfg.mode == mode] for mode in EVENT_MODES
         }
         self._due_step = {
@@ -120,9 +120,11 @@ class EventManager(ManagerBase):
             self._restart_timer(term, env_mask)
         return self._reset_terms([term for terms in self.terms_by_mode.values() for term in terms], env_mask)
 
-    def _restart_timer(self, term: Term, env_mask: torch.Tensor) -> None:
+    def _restart_timer(self, term: Term[EventTermCfg], env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""
-        seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*term.cfg.interval_range_s)
+        interval = term.cfg.interval_range_s
+        assert interval is not None, "resolve() requires interval_range_s of every 'interval' term"
+        seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*interval)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
         due = self._due_step[term.name]
         torch.where(env_mask, self._env.common_step_counter + steps, due, out=due)

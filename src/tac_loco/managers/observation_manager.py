@@ -13,7 +13,7 @@ from tensordict import TensorDict
 
 from tac_loco.managers.manager_base import ManagerBase
 from tac_loco.managers.manager_term_cfg import ManagerTermCfg
-from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, resolve_term
+from tac_loco.managers.term_resolution import Term, TermCfgError, TermError, TermSpec, resolve_term
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -97,7 +97,7 @@ class ObservationManager(ManagerBase):
         """Static checks of all groups; returns the term specs per group."""
         if not cfg:
             raise TermCfgError("observations: no observation groups; rsl_rl needs at least a 'policy' group")
-        specs = {}
+        specs: dict[str, list[TermSpec[ObservationTermCfg]]] = {}
         for group_name, group in cfg.items():
             if not group.terms:
                 raise TermCfgError(f"observation group '{group_name}' has no terms")
@@ -115,7 +115,9 @@ class ObservationManager(ManagerBase):
         specs = self.resolve(cfg)
         super().__init__(cfg, env, [spec for group in specs.values() for spec in group])
         bound = iter(self._bound)
-        self._terms: dict[str, list[Term]] = {name: [next(bound) for _ in group] for name, group in specs.items()}
+        self._terms: dict[str, list[Term[ObservationTermCfg]]] = {
+            name: [next(bound) for _ in group] for name, group in specs.items()
+        }
         self._histories: dict[str, dict[str, HistoryBuffer]] = {}
         self.term_shapes: dict[str, dict[str, tuple[int, ...]]] = {}
         """Per group and term, the shape of one env's observation, history axis included."""
@@ -133,7 +135,7 @@ class ObservationManager(ManagerBase):
                 self.term_shapes[group_name][term.name] = tuple(shape)
 
     @property
-    def terms(self) -> dict[str, list[Term]]:
+    def terms(self) -> dict[str, list[Term[ObservationTermCfg]]]:
         """Per group, its terms bound to the env, in concatenation order."""
         return self._terms
 
@@ -190,7 +192,7 @@ class ObservationManager(ManagerBase):
                 history.reset(env_mask)
         return {}
 
-    def _probe(self, term: Term) -> torch.Tensor:
+    def _probe(self, term: Term[ObservationTermCfg]) -> torch.Tensor:
         """One evaluation at construction: the term's shape sizes the buffers and spaces."""
         value = term(self._env)
         if not isinstance(value, torch.Tensor) or value.ndim < 2 or value.shape[0] != self._env.num_envs:

@@ -54,7 +54,7 @@ class RewardManager(ManagerBase):
 
     def __init__(self, cfg: dict[str, RewardGroupCfg], env: ManagerBasedRlEnv) -> None:
         super().__init__(cfg, env, self.resolve(cfg))
-        self._terms: list[Term] = self._bound
+        self._terms: list[Term[RewardTermCfg]] = self._bound
         self.group_names = list(cfg)
         num_envs, device = env.num_envs, env.device
         self._group_of_term = torch.tensor(

@@ -11,7 +11,7 @@ import importlib
 import inspect
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 import torch
 
@@ -20,6 +20,10 @@ from tac_loco.utils.names import name_ids
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+
+CfgT = TypeVar("CfgT", bound=ManagerTermCfg)
+"""A term's config class, so managers read the fields of their own term configs (e.g. a reward's ``weight``)."""
 
 
 class TermCfgError(ValueError):
@@ -31,12 +35,12 @@ class TermError(RuntimeError):
 
 
 @dataclass
-class Term:
+class Term(Generic[CfgT]):
     """A term bound to an env: ``term(*args)`` calls it with its ``params`` and names it in any error."""
 
     label: str
     name: str
-    cfg: ManagerTermCfg
+    cfg: CfgT
     call: Callable[..., Any]
     instance: object | None
 
@@ -68,16 +72,16 @@ class Term:
 
 
 @dataclass(frozen=True)
-class TermSpec:
+class TermSpec(Generic[CfgT]):
     """A term config that passed the static checks, not yet bound to an env."""
 
     label: str
     name: str
-    cfg: ManagerTermCfg
+    cfg: CfgT
     func: Callable[..., Any] | type
     method: str
 
-    def build(self, env: ManagerBasedRlEnv) -> Term:
+    def build(self, env: ManagerBasedRlEnv) -> Term[CfgT]:
         if not isinstance(self.func, type):
             return Term(self.label, self.name, self.cfg, self.func, None)
         try:
@@ -94,11 +98,11 @@ class TermSpec:
 def resolve_term(
     label: str,
     name: str,
-    cfg: ManagerTermCfg,
+    cfg: CfgT,
     positional: Sequence[str],
     method: str = "__call__",
     base: type | None = None,
-) -> TermSpec:
+) -> TermSpec[CfgT]:
     """Check one term config: ``func`` resolves, takes ``positional`` first, and accepts exactly its ``params``.
 
     Args:
@@ -111,11 +115,11 @@ def resolve_term(
     """
     func = _import(label, cfg.func) if isinstance(cfg.func, str) else cfg.func
     is_class = isinstance(func, type)
-    if base is not None and not (is_class and issubclass(func, base)):
+    if base is not None and not (isinstance(func, type) and issubclass(func, base)):
         raise TermCfgError(f"{label}: func must be a subclass of {base.__qualname__}, got {func!r}")
     if not callable(func):
         raise TermCfgError(f"{label}: func {func!r} is not callable; give a function, a class or 'module:attribute'")
-    if is_class and not any(method in vars(klass) for klass in func.__mro__[:-1]):
+    if isinstance(func, type) and not any(method in vars(klass) for klass in func.__mro__[:-1]):
         raise TermCfgError(f"{label}: class {func.__qualname__} defines no {method}()")
     target = getattr(func, method) if is_class else func
     _check_signature(label, target, cfg.params, positional, skip=len(positional) + int(is_class))

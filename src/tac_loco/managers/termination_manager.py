@@ -52,7 +52,7 @@ class TerminationManager(ManagerBase):
 
     def __init__(self, cfg: dict[str, TerminationTermCfg], env: ManagerBasedRlEnv) -> None:
         super().__init__(cfg, env, self.resolve(cfg))
-        self._terms: list[Term] = self._bound
+        self._terms: list[Term[TerminationTermCfg]] = self._bound
         num_envs = env.num_envs
         time_outs = [t.cfg.time_out for t in self._terms] + [False] * len(RESERVED)
         self._is_time_out = torch.tensor(time_outs, device=env.device)

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from numpy._core.multiarray import _reconstruct
 from tensordict import TensorDict
 
 Policy = Callable[[TensorDict], torch.Tensor]
@@ -37,7 +38,7 @@ WARP_ARRAY_DTYPES = (
     "float64",
 )
 CHECKPOINT_SAFE_GLOBALS: list[Any] = [
-    np._core.multiarray._reconstruct,
+    _reconstruct,
     np.ndarray,
     np.dtype,
     *(type(np.dtype(kind)) for kind in WARP_ARRAY_DTYPES),

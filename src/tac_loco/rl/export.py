@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from rsl_rl.modules import EmpiricalNormalization
 from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.rl.models import DeployPolicy, TacLocoActor
@@ -39,7 +40,7 @@ def _actor_of(runner_or_policy: OnPolicyRunner | TacLocoActor) -> TacLocoActor:
 
 
 def _normalization(module: torch.nn.Module) -> dict[str, Any] | None:
-    if not hasattr(module, "_mean"):
+    if not isinstance(module, EmpiricalNormalization):  # an nn.Identity: normalization off
         return None
     return {
         "type": "(x - mean) / (std + eps), inside the model",
@@ -113,7 +114,7 @@ def observation_spec(
     for name, groups, dim, normalizer in segments:
         if dim == 0:
             continue
-        segment = {
+        segment: dict[str, Any] = {
             "name": name,
             "groups": groups,
             "offset": offset,

@@ -35,6 +35,12 @@ def _normalizer(dim: int, enabled: bool) -> nn.Module:
     return EmpiricalNormalization(dim) if enabled else nn.Identity()
 
 
+def _update(normalizer: nn.Module, x: torch.Tensor) -> None:
+    """Learn ``x``'s statistics; called only with normalization on, when ``normalizer`` is an EmpiricalNormalization."""
+    assert isinstance(normalizer, EmpiricalNormalization)
+    normalizer.update(x)
+
+
 def _group_dim(obs: TensorDict, groups: Sequence[str]) -> int:
     for group in groups:
         if obs[group].dim() != 2:
@@ -188,9 +194,9 @@ class TacLocoActor(nn.Module):
 
     def update_normalization(self, obs: TensorDict) -> None:
         if self.obs_normalization:
-            self.obs_normalizer.update(self._cat(obs, self.obs_groups))
-            self.history_normalizer.update(self._cat(obs, self.history_groups))
-            self.privileged_normalizer.update(self._cat(obs, self.privileged_groups))
+            _update(self.obs_normalizer, self._cat(obs, self.obs_groups))
+            _update(self.history_normalizer, self._cat(obs, self.history_groups))
+            _update(self.privileged_normalizer, self._cat(obs, self.privileged_groups))
 
     def reset(self, dones: torch.Tensor | None = None, hidden_state: None = None) -> None:
         """Feed-forward: nothing to reset (rsl_rl calls this after every step)."""
@@ -275,7 +281,7 @@ class TwoHeadCritic(nn.Module):
 
     def update_normalization(self, obs: TensorDict) -> None:
         if self.obs_normalization:
-            self.obs_normalizer.update(torch.cat([obs[group] for group in self.obs_groups], dim=-1))
+            _update(self.obs_normalizer, torch.cat([obs[group] for group in self.obs_groups], dim=-1))
 
     def reset(self, dones: torch.Tensor | None = None, hidden_state: None = None) -> None:
         """Feed-forward: nothing to reset."""

@@ -36,6 +36,8 @@ class TacLocoRunner(OnPolicyRunner):
     checkpoints (written by rank 0) never hold it, since every rank simulates envs of its own.
     """
 
+    current_learning_iteration: int  # set by rsl_rl's constructor
+
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str, run_config: dict[str, Any]) -> None:
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         if self.cfg.get("tf32", False) and str(device).startswith("cuda"):
@@ -239,7 +241,7 @@ def _nan_flags(obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor) -> t
     tensors = [*obs.values(), rewards]
     if dones.is_floating_point():
         tensors.append(dones)
-    flags = [torch.isnan(tensor).any() for tensor in tensors]
+    flags = [torch.isnan(tensor).any() for tensor in tensors]  # type: ignore[arg-type]  # rsl_rl's groups: tensors
     if not dones.is_floating_point():
         flags.append(torch.zeros((), dtype=torch.bool, device=rewards.device))  # bool / int dones cannot be NaN
     return torch.stack(flags)

@@ -16,6 +16,8 @@ from tensordict import TensorDict
 class GroupRolloutStorage(RolloutStorage):
     """Feed-forward RL storage whose reward-side buffers carry ``num_groups`` columns."""
 
+    distribution_params: tuple[torch.Tensor, ...] | None  # set by rsl_rl's constructor, filled on the first step
+
     def __init__(
         self,
         num_envs: int,

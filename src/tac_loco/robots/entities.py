@@ -12,7 +12,7 @@ from typing import Any
 from tac_loco.robots import go2, go2_wx250s
 from tac_loco.sim import ObjectCfg, SceneCfg
 from tac_loco.sim.entity import ActuatorGroupCfg, ArticulationCfg, MimicJointCfg
-from tac_loco.sim.sensors import ContactForceSensorCfg, ContactSlotCfg
+from tac_loco.sim.sensors import ContactForceSensorCfg, ContactSlotCfg, SensorCfg
 from tac_loco.sim.tactile_bridge import TactileArrayCfg
 from tac_loco.tactile import TactileSensorCfg
 
@@ -81,7 +81,7 @@ def go2_wx250s_scene_cfg(
     """The TAC-LOCO scene: the robot holding an object (``ObjectCfg``'s default unless ``object=`` is given), the
     contact-force sensor (pads against the object; feet, trunk and arm against the ground) and, with ``tactile``,
     the two taxel arrays (``tactile_cfg`` or the default model). ``overrides`` are further ``SceneCfg`` fields."""
-    sensors = {
+    sensors: dict[str, SensorCfg] = {
         CONTACT_SENSOR: ContactForceSensorCfg(
             slots={
                 **{name: ContactSlotCfg(shapes=(name,), against="object") for name in go2_wx250s.PAD_GEOMS},
@@ -97,7 +97,7 @@ def go2_wx250s_scene_cfg(
             sites=go2_wx250s.TACTILE_SITES,
             pad_shapes=go2_wx250s.PAD_GEOMS,
         )
-    fields = {"robot": go2_wx250s_articulation(), "object": ObjectCfg(), "sensors": sensors} | overrides
+    fields: dict[str, Any] = {"robot": go2_wx250s_articulation(), "object": ObjectCfg(), "sensors": sensors} | overrides
     return SceneCfg(**fields)
 
 
@@ -109,4 +109,5 @@ def go2_scene_cfg(**overrides: Any) -> SceneCfg:
             groups={"feet": go2.FOOT_GEOMS},
         )
     }
-    return SceneCfg(**({"robot": go2_articulation(), "sensors": sensors} | overrides))
+    fields: dict[str, Any] = {"robot": go2_articulation(), "sensors": sensors} | overrides
+    return SceneCfg(**fields)

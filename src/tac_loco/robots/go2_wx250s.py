@@ -35,8 +35,8 @@ TRUNK_BODY = "base"
 EE_BODY = "fingers_link"
 """The end effector: the frame midway between the two pad faces, where the object is held."""
 PAD_BODIES: tuple[str, ...] = ("left_finger_link", "right_finger_link")
-PAD_GEOMS: tuple[str, ...] = ("left_pad", "right_pad")
-TACTILE_SITES: tuple[str, ...] = ("left_tactile", "right_tactile")
+PAD_GEOMS: tuple[str, str] = ("left_pad", "right_pad")
+TACTILE_SITES: tuple[str, str] = ("left_tactile", "right_tactile")
 """Sensor frames at the centre of each pad face: +z is the face normal toward the object, +x runs along the
 finger (the 32-taxel axis), +y = z x x (the 12-taxel axis)."""
 

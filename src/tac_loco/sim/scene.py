@@ -142,6 +142,8 @@ def _set_mimic_drive(builder: newton.ModelBuilder, joint_index: dict[str, int], 
 
 def gripper_target(cfg: SceneCfg) -> float:
     """The grasp joint's default target for this object: its half width minus the initial squeeze."""
+    if cfg.object is None:
+        raise ValueError("the gripper target is set by the grasped object; this scene has none")
     return cfg.object.grasp_half_width() - cfg.initial_gripper_squeeze
 
 

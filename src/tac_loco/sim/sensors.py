@@ -108,6 +108,8 @@ class ContactForceSensorCfg(SensorCfg):
 class ContactForceSensor(Sensor):
     """``data`` (N, num_slots, 3): the force on each slot's shapes, in ``cfg.slots`` order."""
 
+    cfg: ContactForceSensorCfg
+
     def __init__(self, name: str, cfg: ContactForceSensorCfg, sim: Simulation) -> None:
         super().__init__(name, cfg, sim)
         self.slot_names = tuple(cfg.slots)
@@ -162,11 +164,11 @@ class ContactForceSensor(Sensor):
             slot_of_shape[shape_names.index(shape)] = index
         for index, slot in enumerate(self.cfg.slots.values()):
             if slot.shapes is None:
-                for shape in range(shapes_per_env):
-                    body = int(shape_body[shape])
+                for shape_id in range(shapes_per_env):
+                    body = int(shape_body[shape_id])
                     excluded = sim.body_names[body] in slot.exclude_bodies or body in sim.object_bodies
-                    if not excluded and slot_of_shape[shape] < 0 and shape_names[shape] not in named:
-                        slot_of_shape[shape] = index
+                    if not excluded and slot_of_shape[shape_id] < 0 and shape_names[shape_id] not in named:
+                        slot_of_shape[shape_id] = index
         geom_to_shape = sim.solver.mjc_geom_to_newton_shape.numpy()[0]
         slots = np.full(len(geom_to_shape), -1, dtype=np.int32)
         classes = np.full(len(geom_to_shape), -1, dtype=np.int32)

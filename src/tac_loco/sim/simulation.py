@@ -174,8 +174,8 @@ class Simulation:
         self._local_shapes: dict[tuple[str, ...], torch.Tensor] = {}
         self._object_wrench = wp.zeros(n, dtype=wp.spatial_vector, device=self.device)
         self._joint_columns: dict[tuple[str, ...], slice | torch.Tensor] = {}
-        joints = (len(self.joint_names),)
-        self._reset_state_shapes = {"joint_pos": joints, "joint_vel": joints, **ROOT_STATE_SHAPES}
+        joint_shape = (len(self.joint_names),)
+        self._reset_state_shapes = {"joint_pos": joint_shape, "joint_vel": joint_shape, **ROOT_STATE_SHAPES}
 
     def joint_index(self, joint_names: tuple[str, ...] | None = None) -> slice | torch.Tensor:
         """Columns of the (N, J) joint arrays for ``joint_names`` (None: all), built once per name tuple: a slice (a
@@ -401,6 +401,7 @@ class Simulation:
             self._joint_qd[:, self._object_dof : self._object_dof + 6].masked_fill_(selected, 0.0)
             newton.eval_fk(self.model, self.state.joint_q, self.state.joint_qd, self.state, mask=self._fk_mask_wp)
             target[:, self._grasp_index] = self.default_joint_pos[self._grasp_index]
+            assert self.data.object_wrench is not None  # set whenever the scene has an object
             self.data.object_wrench.masked_fill_(selected, 0.0)
         assign_where(self.data.joint_target, env_mask, target)
         self.data.joint_torque.masked_fill_(selected, 0.0)  # MuJoCo's last forces, possibly NaN; recomputed next step

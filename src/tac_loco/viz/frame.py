@@ -69,7 +69,7 @@ def render_frame(sim, env_id: int = 0, size: tuple[int, int] = (480, 640), model
     if sim.tactile is None:
         return np.asarray(image)
     panel = Image.fromarray(render_tactile_pair(sim.tactile.sensor.forces[env_id].cpu().numpy()))
-    panel = panel.resize((size[1], int(panel.height * size[1] / panel.width)), Image.NEAREST)
+    panel = panel.resize((size[1], int(panel.height * size[1] / panel.width)), Image.Resampling.NEAREST)
     canvas = Image.new("RGB", (size[1], size[0] + panel.height), "white")
     canvas.paste(image, (0, 0))
     canvas.paste(panel, (0, size[0]))

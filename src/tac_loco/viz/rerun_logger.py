@@ -20,7 +20,7 @@ import shutil
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import newton
 import numpy as np
@@ -206,7 +206,7 @@ class RerunLogger:
                 rr.log(f"events/env_{env_id}", rr.TextLog("object lost", level="ERROR"))
 
 
-def _primitive(geo_type: int, scale: np.ndarray, body: str, source: object):
+def _primitive(geo_type: int, scale: np.ndarray, body: str, source: Any):  # source: the newton.Mesh, or None
     color = (
         [[200, 60, 60]]
         if body == "object"

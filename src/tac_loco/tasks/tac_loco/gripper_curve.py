@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import torch
 
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
-from tac_loco.sim import Simulation
+from tac_loco.sim import ContactForceSensor, Simulation
 from tac_loco.tasks.tac_loco.env_cfg import GRIPPER_ACTION_SCALE
 from tac_loco.utils.math import frame_relative_position
 
@@ -44,7 +44,9 @@ def measure_gripper_curve(
     sim.tactile.sensor.stiffness[:] = stiffness.to(sim.device)
     sim.tactile.apply_pad_stiffness(sim, torch.ones(sim.num_envs, dtype=torch.bool, device=sim.device))
     steps = round(seconds / sim.control_dt)
-    pads = sim.sensor("contact_forces").group("pads")  # (N, 2, 3) a view, rewritten by every step
+    contacts = sim.sensor("contact_forces")
+    assert isinstance(contacts, ContactForceSensor)
+    pads = contacts.group("pads")  # (N, 2, 3) a view, rewritten by every step
     force, gap, drift = [], [], []
     for action in actions.tolist():
         sim.reset_envs(env_ids)
@@ -59,4 +61,5 @@ def measure_gripper_curve(
 
 
 def _object_in_gripper(sim: Simulation) -> torch.Tensor:
+    assert sim.data.object_pose is not None  # the scene has an object, as the tactile sensor needs one
     return frame_relative_position(sim.data.body_pose[:, sim.ee_body], sim.data.object_pose[:, :3])

@@ -30,13 +30,13 @@ if TYPE_CHECKING:
 
 @wp.kernel
 def push_object(
-    push_start: wp.array2d(dtype=float),
-    push_end: wp.array2d(dtype=float),
-    push_force: wp.array2d(dtype=wp.vec3),
-    elapsed: wp.array(dtype=float),
+    push_start: wp.array2d[float],
+    push_end: wp.array2d[float],
+    push_force: wp.array2d[wp.vec3],
+    elapsed: wp.array[float],
     physics_dt: float,
-    force_out: wp.array(dtype=wp.vec3),
-    wrench: wp.array(dtype=wp.spatial_vector),
+    force_out: wp.array[wp.vec3],
+    wrench: wp.array[wp.spatial_vector],
 ):
     env = wp.tid()
     t = elapsed[env]
