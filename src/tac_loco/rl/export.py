@@ -16,10 +16,11 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import torch
 from rsl_rl.models import MLPModel
+from rsl_rl.modules import EmpiricalNormalization
 from rsl_rl.runners import OnPolicyRunner
 
 from tac_loco.rl.models import DeployPolicy, TacLocoActor
@@ -34,7 +35,9 @@ TERM_PROCESSING = (
 )
 
 
-ExportableActor = TacLocoActor | MLPModel
+ExportableActor: TypeAlias = TacLocoActor | MLPModel
+INPUT_NAME, OUTPUT_NAME = "obs", "actions"
+"""The exported models' tensor names (rsl_rl's exporters use the same)."""
 
 
 def _actor_of(runner_or_policy: OnPolicyRunner | ExportableActor) -> ExportableActor:
@@ -64,7 +67,7 @@ def _segments(actor: ExportableActor) -> list[tuple[str, list[str], int, torch.n
 
 
 def _normalization(module: torch.nn.Module) -> dict[str, Any] | None:
-    if not hasattr(module, "_mean"):
+    if not isinstance(module, EmpiricalNormalization):  # an nn.Identity: normalization off
         return None
     return {
         "type": "(x - mean) / (std + eps), inside the model",
@@ -133,7 +136,7 @@ def observation_spec(
     for name, groups, dim, normalizer in _segments(actor):
         if dim == 0:
             continue
-        segment = {
+        segment: dict[str, Any] = {
             "name": name,
             "groups": groups,
             "offset": offset,
@@ -175,7 +178,7 @@ def export_policy(
     """
     actor = _actor_of(runner_or_policy)
     scripted_model, onnx_model = _deploy_modules(actor)
-    input_size = onnx_model.get_dummy_inputs()[0].shape[-1]
+    input_size = sum(dim for _, _, dim, _ in _segments(actor))
     with torch.no_grad():
         num_actions = scripted_model(torch.zeros(1, input_size)).shape[-1]
     joints = list(ACTUATED_JOINTS[:num_actions] if joint_names is None else joint_names)
@@ -194,7 +197,7 @@ def export_policy(
     with atomic_path(paths["torchscript"]) as temporary:
         torch.jit.script(scripted_model).save(str(temporary))
     with atomic_path(paths["onnx"]) as temporary:
-        _export_onnx(onnx_model, temporary)
+        _export_onnx(onnx_model, input_size, temporary)
     actions: dict[str, Any] = {
         "target": "default_joint_pos + scale * action",
         "joints": joints,
@@ -206,28 +209,28 @@ def export_policy(
     spec = {
         "control_hz": CONTROL_HZ,
         "input": {
-            "name": onnx_model.input_names[0],
+            "name": INPUT_NAME,
             "dim": input_size,
             "dtype": "float32",
             "segments": observation_spec(actor, group_terms),
             "term_processing": TERM_PROCESSING,
             "tactile": tactile,
         },
-        "output": {"name": onnx_model.output_names[0], "dim": num_actions, "dtype": "float32"},
+        "output": {"name": OUTPUT_NAME, "dim": num_actions, "dtype": "float32"},
         "actions": actions,
     }
     atomic_write_text(paths["spec"], json.dumps(spec, indent=2))
     return paths
 
 
-def _export_onnx(model: torch.nn.Module, path: Path) -> None:
+def _export_onnx(model: torch.nn.Module, input_size: int, path: Path) -> None:
     """ONNX opset 18 with a dynamic batch, weights inside the one file."""
     torch.onnx.export(
         model,
-        model.get_dummy_inputs(),
+        (torch.zeros(1, input_size),),
         str(path),
-        input_names=model.input_names,
-        output_names=model.output_names,
+        input_names=[INPUT_NAME],
+        output_names=[OUTPUT_NAME],
         opset_version=18,
         dynamic_shapes=({0: torch.export.Dim("batch", min=1)},),
         dynamo=True,
