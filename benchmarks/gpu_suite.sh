@@ -13,8 +13,8 @@
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
-TRAIN_MIN=${TRAIN_MIN:-7}
-SOAK_MIN=${SOAK_MIN:-9}
+TRAIN_MIN=${TRAIN_MIN:-5}
+SOAK_MIN=${SOAK_MIN:-8}
 GO2_MIN=${GO2_MIN:-3}
 RUN=${RUN:-gpu_$(date +%m%d)}
 mkdir -p "$S" "$OUT"
@@ -50,7 +50,6 @@ plan() {
     step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
   done
   step go2_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 --steps 200
-  step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
   step soak_4096 $((SOAK_MIN * 60 + 180)) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN" &
@@ -60,6 +59,7 @@ plan() {
   step train_go2_flat $((GO2_MIN * 60 + 180)) python train.py task=go2_flat train.log_dir="$S/logs" \
     train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   wait "$soak"
+  step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
   step sweep_tolerance_1e-4 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
     --solver-option tolerance=1e-4
   touch "$S/plan.done"
