@@ -11,10 +11,15 @@ Prints progress on stderr and the headline numbers as one JSON object on stdout.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import hydra
 from omegaconf import DictConfig
 
+from tac_loco.env_tree import register_env_group
 from tac_loco.eval.evaluation import evaluate
+
+register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)

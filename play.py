@@ -17,6 +17,7 @@ import hydra
 import torch
 from omegaconf import DictConfig
 
+from tac_loco.env_tree import env_cfg_transform, register_env_group
 from tac_loco.launch import make_task_env, resolve_device
 from tac_loco.policies import check_policy, make_policy
 from tac_loco.run_checks import RunConfigError, check_run_cfg
@@ -53,9 +54,12 @@ def play(cfg: DictConfig) -> Path | None:
 
     check_run_cfg(cfg, "play")
     policy_name = check_policy("play.policy", cfg.play.policy)
+    env_transform = env_cfg_transform(cfg)
     rrd = recording_target(cfg)
     device = resolve_device(cfg.sim.device)
-    env = make_task_env(cfg.task.id, cfg.env.num_envs or PLAY_NUM_ENVS, device, seed=cfg.seed)
+    env = make_task_env(
+        cfg.task.id, cfg.env.num_envs or PLAY_NUM_ENVS, device, seed=cfg.seed, cfg_transform=env_transform
+    )
     policy = make_policy("play.policy", policy_name, env)
     steps = int(cfg.play.steps)
     with recording(rrd) as rrd_path:
@@ -80,6 +84,9 @@ def play(cfg: DictConfig) -> Path | None:
     where = f", recording in {rrd_path}" if rrd_path is not None else ", shown in the rerun viewer"
     print(f"play: {steps} steps of {cfg.task.name} with policy {policy_name}{where}", flush=True)
     return rrd_path
+
+
+register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)

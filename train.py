@@ -15,6 +15,7 @@ Several GPUs: ``torchrun --nproc_per_node=K train.py ...`` (one simulation per G
 
 from __future__ import annotations
 
+import copy
 import re
 import shlex
 import signal
@@ -22,17 +23,22 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, cast
 
 import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
 from tac_loco.agent_cfg import register_agent_group
-from tac_loco.run_checks import check_run_cfg
+from tac_loco.env_tree import RUN_KEYS as ENV_RUN_KEYS
+from tac_loco.env_tree import register_env_group
+from tac_loco.run_checks import RunConfigError, check_run_cfg
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
 CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
 CHECKPOINT_NAME = re.compile(r"^model_(\d+)\.pt$")
+RESUMED_TREES = {"env": ENV_RUN_KEYS, "agent": ()}
+"""Trees of the run config a resumed run takes from its checkpoint, with the keys that stay this run's."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
     """Check the config, build the env and runner, train, export; prints where everything went."""
     check_run_cfg(cfg, "train")
     from tac_loco.agent_cfg import learner_cfg
+    from tac_loco.env_tree import env_cfg_transform
     from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
     from tac_loco.rl.checkpoint import checkpoint_task_id_of, load_checkpoint
     from tac_loco.rl.export import export_env_policy
@@ -73,7 +80,11 @@ def run(cfg: DictConfig) -> TrainOutcome:
                 f"train.resume={str(resume)!r} was trained on task {trained_on!r}, this run is task {cfg.task.id!r} "
                 f"(task={cfg.task.name}): a checkpoint continues only its own task, with or without train.fresh_envs"
             )
+        cfg, changed = resumed_cfg(cfg, checkpoint)
+        if not cfg.train.fresh_envs:
+            _refuse_env_changes(resume, [key for key in changed if key.startswith("env.")])
 
+    env_transform = env_cfg_transform(cfg)
     variant = cfg.task.name
     train_cfg = learner_cfg(
         cfg,
@@ -86,7 +97,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
         print_model=cfg.train.print_model,
         tf32=cfg.train.tf32,
     )
-    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank)
+    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank, cfg_transform=env_transform)
     run_dir = _run_dir(cfg, variant, resume, checkpoint)
     run_config = OmegaConf.to_container(cfg, resolve=True) | {"resolved": {"device": device, "num_envs": num_envs}}  # type: ignore[operator]  # DictConfig -> dict
     runner = TacLocoRunner(env, train_cfg, log_dir=str(run_dir), device=device, run_config=run_config)
@@ -121,6 +132,70 @@ def run(cfg: DictConfig) -> TrainOutcome:
         exported_to = exported if cfg.train.export and not interrupted else None
         _print_summary(cfg, outcome, exported_to, more, num_envs, exact=not runner.is_distributed)
     return outcome
+
+
+def resumed_cfg(cfg: DictConfig, checkpoint: dict) -> tuple[DictConfig, list[str]]:
+    """``cfg`` with the env and agent trees saved in ``checkpoint`` and this command line's overrides of them on top:
+    a resumed run continues the env and learner it trained (``env.num_envs`` stays this run's). Also returns the
+    overridden keys whose value differs from the saved one (``env.<key>``, ``agent.<key>``)."""
+    saved = checkpoint["infos"].get("config") or {}
+    overridden = {override.split("=", 1)[0].lstrip("+~") for override in _command_line_overrides()}
+    resumed, changed = copy.deepcopy(cfg), []
+    for tree, run_keys in RESUMED_TREES.items():
+        if not saved.get(tree) or cfg.get(tree) is None or tree in overridden:
+            continue  # a checkpoint from before the tree, a task without one, or the whole tree chosen anew
+        keys = sorted(
+            key.removeprefix(f"{tree}.")
+            for key in overridden
+            if key.startswith(f"{tree}.") and key.removeprefix(f"{tree}.") not in run_keys
+        )
+        resumed[tree] = _resumed_tree(cfg[tree], saved[tree], tree, [*keys, *run_keys])
+        changed += [f"{tree}.{key}" for key in keys if _select(saved[tree], key) != _select(cfg[tree], key)]
+    return resumed, changed
+
+
+def _resumed_tree(current: DictConfig, saved: dict, tree: str, kept: list[str]) -> dict:
+    """The ``saved`` tree over ``current`` (keys this task no longer has are left out, and named), then the dotted
+    ``kept`` keys back from ``current``."""
+    merged = cast(dict[str, Any], OmegaConf.to_container(current, resolve=True))
+    dropped = _merge_saved(merged, saved, tree)
+    if dropped:
+        print(f"train: the checkpoint's {', '.join(dropped)} no longer exist in this task; left out", file=sys.stderr)
+    merged_cfg = OmegaConf.create(merged)
+    for key in kept:
+        OmegaConf.update(merged_cfg, key, OmegaConf.select(current, key), merge=False)
+    return cast(dict[str, Any], OmegaConf.to_container(merged_cfg))
+
+
+def _select(tree: DictConfig | dict, key: str) -> object:
+    """The plain value at a dotted key (None when absent)."""
+    value = OmegaConf.select(OmegaConf.create(tree) if isinstance(tree, dict) else tree, key)
+    return OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value
+
+
+def _refuse_env_changes(resume: Path, changed: list[str]) -> None:
+    """An exact resume restores the checkpoint's env state, which holds values built from its env settings (the
+    reward manager's scaled weights, numbers terms keep): other settings would hold only in part, so need fresh envs."""
+    if changed:
+        raise RunConfigError(
+            f"train.resume={str(resume)!r} restores the env's saved state, which would undo part of "
+            f"{', '.join(changed)} (the checkpoint was trained with other values); pass train.fresh_envs=true to "
+            "continue with them, every env starting a new episode"
+        )
+
+
+def _merge_saved(into: dict, saved: dict, path: str) -> list[str]:
+    """Set ``saved``'s values in ``into`` (nested dicts merged, lists and scalars replaced); returns the dotted keys
+    of ``saved`` that ``into`` lacks."""
+    dropped = []
+    for key, value in saved.items():
+        if key not in into:
+            dropped.append(f"{path}.{key}")
+        elif isinstance(value, dict) and isinstance(into[key], dict):
+            dropped += _merge_saved(into[key], value, f"{path}.{key}")
+        else:
+            into[key] = value
+    return dropped
 
 
 def _run_dir(cfg: DictConfig, variant: str, resume: Path | None, checkpoint: dict | None) -> Path:
@@ -201,6 +276,7 @@ def _print_summary(
 
 
 register_agent_group(Path(__file__).resolve().parent / "tasks" / "task")
+register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)

@@ -2,13 +2,14 @@
 defaults:
   - task: tac_loco
   - optional agent: ${task}   # the task's learner config (tac_loco.agent_cfg): agent.algorithm.learning_rate=5e-4 ...
+  - optional env: ${task}     # the task's env config (tac_loco.env_tree): env.episode_length_s=15 ...
   - _self_
   - override hydra/job_logging: disabled    # keep library INFO logs (onnx export, ...) off the console
   - override hydra/hydra_logging: disabled
 
 seed: 0
 
-env:
+env:                      # and the task's env tree (python train.py task=<name> --cfg job prints it)
   num_envs: null          # null: play 2; train 4096 on a GPU, 4 on a CPU
 
 sim:

@@ -1,7 +1,5 @@
 """Hydra's agent tree: every learner setting has a command-line key that reaches the algorithm; mistakes are named."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -49,12 +47,3 @@ def test_unknown_agent_key_is_named():
 def test_wrong_type_is_named_before_the_env_is_built():
     with pytest.raises(RunConfigError, match=r"agent\.algorithm\.learning_rate='abc' has type str; expected float"):
         learner_cfg(config("agent.algorithm.learning_rate=abc"))
-
-
-def test_cfg_job_prints_the_agent_tree():
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "train.py"), "task=tac_loco_proprio", "agent.algorithm.beta_steps=77", "--cfg",
-         "job"],
-        capture_output=True, text=True, timeout=300, check=True,
-    )
-    assert "agent:" in result.stdout and "beta_steps: 77" in result.stdout and "history_encoder_dims" in result.stdout

@@ -12,7 +12,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import gymnasium
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
@@ -24,10 +23,10 @@ RUN_KEYS = ("seed", "max_iterations", "save_interval", "experiment_name", "run_n
 
 def agent_defaults(task_id: str) -> dict[str, Any]:
     """The learner config registered with ``task_id``, built from its env config, without the run keys."""
-    import tac_loco.tasks  # noqa: F401  (registers the task ids and their learner configs)
     from tac_loco.envs.registry import rl_cfg
+    from tac_loco.launch import task_env_cfg
 
-    env_cfg = gymnasium.spec(task_id).kwargs["env_cfg_factory"]()
+    env_cfg = task_env_cfg(task_id)  # imports tac_loco.tasks, which registers the learner configs
     learner = rl_cfg(task_id)(env_cfg)
     return {key: value for key, value in learner.items() if key not in RUN_KEYS}
 
@@ -36,12 +35,12 @@ def register_agent_group(task_dir: Path) -> None:
     """Store ``agent/<name>`` for every task file of ``task_dir`` whose task has a learner config."""
     import tac_loco.tasks  # noqa: F401  (registers the task ids and their learner configs)
     from tac_loco.envs.registry import rl_cfg_task_ids
+    from tac_loco.launch import task_file_ids
 
     store = ConfigStore.instance()
-    for task_file in sorted(Path(task_dir).glob("*.yaml")):
-        task_id = OmegaConf.select(OmegaConf.load(task_file), "id")
+    for name, task_id in task_file_ids(task_dir).items():
         if task_id in rl_cfg_task_ids():
-            store.store(group="agent", name=task_file.stem, node=agent_defaults(task_id))
+            store.store(group="agent", name=name, node=agent_defaults(task_id))
 
 
 def check_agent_types(agent: DictConfig | dict, defaults: dict[str, Any], prefix: str = "agent") -> None:

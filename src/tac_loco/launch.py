@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import gymnasium
 import torch
 import warp as wp
+from omegaconf import OmegaConf
 
 if TYPE_CHECKING:
     from tac_loco.envs import ManagerBasedRlEnvCfg
@@ -58,6 +59,23 @@ def task_ids() -> list[str]:
     from tac_loco.envs.registry import make_env
 
     return sorted(task_id for task_id, spec in gymnasium.registry.items() if spec.entry_point is make_env)
+
+
+def _check_task_id(task_id: str) -> None:
+    known = task_ids()
+    if task_id not in known:
+        raise ValueError(f"task id {task_id!r} is not registered; allowed: {known}")
+
+
+def task_env_cfg(task_id: str) -> ManagerBasedRlEnvCfg:
+    """A fresh env config of a registered task id, from its factory (no simulation is built)."""
+    _check_task_id(task_id)
+    return gymnasium.spec(task_id).kwargs["env_cfg_factory"]()
+
+
+def task_file_ids(task_dir: Path) -> dict[str, str]:
+    """Hydra's task files in ``task_dir``: each file's name (``task=<name>``) and the gymnasium id it selects."""
+    return {path.stem: OmegaConf.select(OmegaConf.load(path), "id") for path in sorted(Path(task_dir).glob("*.yaml"))}
 
 
 WARM_CACHE_MODULES = 50
@@ -130,9 +148,7 @@ def make_task_env(
     notice = kernel_cache_notice(device)
     if notice is not None:
         print(notice, file=sys.stderr, flush=True)
-    known = task_ids()
-    if task_id not in known:
-        raise ValueError(f"task id {task_id!r} is not registered; allowed: {known}")
+    _check_task_id(task_id)
     if seed is not None:
         torch.manual_seed(seed)
     return gymnasium.make(task_id, num_envs=num_envs, device=device, cfg_transform=cfg_transform).unwrapped

@@ -14,6 +14,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from tac_loco.env_tree import env_cfg_transform
 from tac_loco.eval.metrics import headline, summarize
 from tac_loco.eval.plots import plot_retention, write_plots
 from tac_loco.eval.rollout import GraspProbe, TraceProbe, TrackingProbe, check_evaluable, run_episodes
@@ -42,11 +43,12 @@ def check_output_folder(key: str, path: object) -> Path | None:
 
 def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict[str, Any]:
     """Run ``cfg.eval.episodes`` counted episodes of ``cfg.task`` and return the summary (also printed, and written
-    to ``eval.out`` / ``eval.plot`` / ``eval.plots_dir`` when set). ``cfg_transform`` further edits the env config
-    after the scenario's (tests use it to shorten episodes)."""
+    to ``eval.out`` / ``eval.plot`` / ``eval.plots_dir`` when set). The env config is the task's with the ``env``
+    tree's overrides, then the scenario's edits; ``cfg_transform`` further edits it after those."""
     check_run_cfg(cfg, "evaluate")
     policy_name = check_policy("eval.policy", cfg.eval.policy)
     scenario = Scenario.from_eval_cfg(cfg.eval)
+    env_transform = env_cfg_transform(cfg)
     plots_dir = check_output_folder("eval.plots_dir", cfg.eval.plots_dir)
     episodes = int(cfg.eval.episodes)
     device = resolve_device(cfg.sim.device)
@@ -63,9 +65,8 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
         )
         traced = first_round
 
-    env = make_task_env(
-        cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=chain(scenario.transform(), cfg_transform)
-    )
+    transform = chain(env_transform, scenario.transform(), cfg_transform)
+    env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=transform)
     monitor = check_evaluable(env, cfg.task.id)
     policy = make_policy("eval.policy", policy_name, env)
     grasp, tracking, traces = GraspProbe(env, monitor), TrackingProbe(env), TraceProbe(env, traced)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -45,6 +46,8 @@ CHECKPOINT_SAFE_GLOBALS: list[Any] = [
 ]
 """The non-tensor types of a checkpoint: numpy arrays (env state's Warp arrays), with the dtypes Warp arrays use."""
 CHECKPOINT_KEYS = ("actor_state_dict", "iter", "infos")
+MAX_REPORTED_DIFFERENCES = 8
+"""Env-setting differences named when a checkpoint's policy acts in an env unlike its training env."""
 
 
 def load_checkpoint(path: str | os.PathLike[str], key: str = "checkpoint", map_location: Any = "cpu") -> dict:
@@ -98,17 +101,34 @@ def runner_from_checkpoint(path: Path, env):
 
     checkpoint = load_checkpoint(path, "policy")
     train_cfg = rl_cfg(checkpoint_task_id_of(checkpoint, path))(env.cfg)
-    saved_agent = ((checkpoint.get("infos") or {}).get("config") or {}).get("agent")
-    if saved_agent:  # the learner the run trained, with its command-line overrides
-        train_cfg.update(saved_agent)
+    train_cfg.update(saved_tree(checkpoint, "agent"))  # the learner the run trained, with its command-line overrides
+    _report_env_differences(path, checkpoint, env)
     runner = TacLocoRunner(env, train_cfg, log_dir=None, device=env.device, run_config={})
     runner.load_checkpoint_dict(checkpoint, load_cfg={"actor": True})
     return runner
 
 
-def checkpoint_task_id(path: Path) -> str:
-    """The gymnasium id of the task a training checkpoint was trained on (from its saved run config)."""
-    return checkpoint_task_id_of(load_checkpoint(path), path)
+def saved_tree(checkpoint: dict, tree: str) -> dict[str, Any]:
+    """A tree (``env``, ``agent``) of a loaded checkpoint's run config; empty in one written before it existed."""
+    return dict(((checkpoint.get("infos") or {}).get("config") or {}).get(tree) or {})
+
+
+def _report_env_differences(path: Path, checkpoint: dict, env) -> None:
+    """Say on stderr where ``env`` differs from the env settings the checkpoint was trained with (an evaluation
+    scenario, or an override): the policy then acts in another env than it learnt, which may be intended."""
+    from tac_loco.env_tree import env_settings, env_tree, env_tree_differences
+
+    trained = env_settings(saved_tree(checkpoint, "env"))
+    differences = env_tree_differences(trained, env_tree(env.cfg)) if trained else []
+    if differences:
+        shown = "; ".join(differences[:MAX_REPORTED_DIFFERENCES])
+        more = len(differences) - MAX_REPORTED_DIFFERENCES
+        print(
+            f"policy: {str(path)!r} was trained with other env settings: {shown}"
+            f"{f' (and {more} more)' if more > 0 else ''}; where that is not intended, pass env.<key>=<trained value>",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str:

@@ -75,6 +75,10 @@ class TactileArrayCfg(SensorCfg):
     def __post_init__(self) -> None:
         if self.update_period is None:
             self.update_period = self.tactile.update_period
+        elif self.update_period != self.tactile.update_period:  # checked here too, so a config edit fails early
+            raise ValueError(
+                f"update_period={self.update_period} disagrees with tactile.update_period={self.tactile.update_period}"
+            )
 
     def build(self, name: str, sim) -> TactileArraySensor:
         return TactileArraySensor(name, self, sim)
