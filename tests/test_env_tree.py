@@ -139,7 +139,7 @@ def test_edits_keep_the_config_types_and_rerun_their_checks():
     cfg = task_env_cfg(TASK_ID)
     gains = env_tree(cfg)["scene"]["robot"]["actuators"]["legs"]["stiffness"]
     apply_env_tree(cfg, {"actions": {"legs": {"clip": [-1, 1]}},
-                         "scene": {"robot": {"actuators": {"legs": {"stiffness": [30] * len(gains)}}}}})  # fmt: skip
+                         "scene": {"robot": {"actuators": {"legs": {"stiffness": [30] * len(gains)}}}}})
     assert cfg.actions["legs"].clip == (-1.0, 1.0)
     assert cfg.scene.robot.actuators["legs"].stiffness == (30.0,) * len(gains)  # a frozen dataclass, replaced
     with pytest.raises(RunConfigError, match=r"env\.scene\.robot\.actuators\.legs\.joint_names: .* 12 values for 1"):
@@ -162,7 +162,7 @@ def test_cfg_job_prints_the_agent_and_env_trees():
         [sys.executable, str(ROOT / "train.py"), "task=tac_loco_proprio", "agent.algorithm.beta_steps=77",
          "env.episode_length_s=15", "--cfg", "job"],
         capture_output=True, text=True, timeout=300, check=True,
-    )  # fmt: skip
+    )
     out = result.stdout
     assert "\nagent:\n" in out and "beta_steps: 77" in out and "history_encoder_dims" in out
     assert "\nenv:\n" in out and "episode_length_s: 15" in out and "threshold_range:" in out
@@ -173,10 +173,10 @@ def test_cfg_job_prints_the_agent_and_env_trees():
 def trained(tmp_path_factory) -> Path:
     """A one-iteration run trained with env and agent overrides; its last checkpoint."""
     overrides = (f"{WEIGHT}=-0.01", "env.episode_length_s=12", "env.observations.policy.terms.joint_vel.scale=0.1",
-                 "agent.algorithm.beta_steps=123")  # fmt: skip
+                 "agent.algorithm.beta_steps=123")
     log_dir = tmp_path_factory.mktemp("logs")
     return train.train(config("env.num_envs=2", "train.max_iterations=1", f"train.log_dir={log_dir}",
-                              "train.export=false", *overrides))  # fmt: skip
+                              "train.export=false", *overrides))
 
 
 def resume(checkpoint: Path, monkeypatch, *overrides: str):
@@ -186,7 +186,7 @@ def resume(checkpoint: Path, monkeypatch, *overrides: str):
     monkeypatch.setattr(tac_loco.launch, "make_task_env", captured)
     monkeypatch.setattr(train, "_command_line_overrides", lambda: list(overrides))
     resumed = train.train(config("env.num_envs=2", "train.max_iterations=1", f"train.resume={checkpoint}",
-                                 "train.export=false", *overrides))  # fmt: skip
+                                 "train.export=false", *overrides))
     return captured.env, torch.load(resumed, weights_only=False)["infos"]["config"]
 
 

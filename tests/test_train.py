@@ -28,7 +28,7 @@ def actor_state(checkpoint: Path) -> dict[str, torch.Tensor]:
 
 def test_resume_for_one_iteration_matches_a_three_iteration_run(tmp_path):
     three = train.train(config("train.max_iterations=3", f"train.log_dir={tmp_path}", "train.run_name=three",
-                               "train.export=false"))  # fmt: skip
+                               "train.export=false"))
     two = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.run_name=two"))
     assert two.name == "model_1.pt" and three.name == "model_2.pt"
     resumed = train.train(config("train.max_iterations=1", f"train.resume={two}", "train.export=false"))
@@ -51,7 +51,7 @@ def test_missing_resume_checkpoint_is_reported(tmp_path):
 
 def test_unknown_override_is_rejected():
     result = subprocess.run([sys.executable, "train.py", "train.max_iteration=2"], check=False, capture_output=True,
-                            text=True, cwd=ROOT)  # fmt: skip
+                            text=True, cwd=ROOT)
     assert result.returncode != 0 and "max_iteration" in result.stderr
 
 
@@ -64,7 +64,7 @@ def test_unknown_task_id_names_the_registered_ones():
 
 def test_interval_checkpoints_need_fresh_envs_to_resume_and_continue_in_a_new_run(tmp_path):
     last = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.save_interval=1",
-                              "train.export=false"))  # fmt: skip
+                              "train.export=false"))
     interval, final = last.parent / "model_0.pt", last
     assert "env_state" not in torch.load(interval, weights_only=False)["infos"]
     assert "env_state" in torch.load(final, weights_only=False)["infos"]
