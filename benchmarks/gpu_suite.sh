@@ -13,9 +13,9 @@
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
-TRAIN_MIN=${TRAIN_MIN:-5}
-SOAK_MIN=${SOAK_MIN:-8}
-GO2_MIN=${GO2_MIN:-3}
+TRAIN_MIN=${TRAIN_MIN:-3}
+SOAK_MIN=${SOAK_MIN:-5}
+GO2_MIN=${GO2_MIN:-2}
 RUN=${RUN:-gpu_$(date +%m%d)}
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
