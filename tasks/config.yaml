@@ -4,6 +4,7 @@ defaults:
   - optional agent: ${task}   # the task's learner config (tac_loco.agent_cfg): agent.algorithm.learning_rate=5e-4 ...
   - optional env: ${task}     # the task's env config (tac_loco.env_tree): env.episode_length_s=15 ...
   - _self_
+  - schedule: paper           # the iteration counts; schedule=short scales all of them by 0.2 (tasks/schedule/)
   - override hydra/job_logging: disabled    # keep library INFO logs (onnx export, ...) off the console
   - override hydra/hydra_logging: disabled
 

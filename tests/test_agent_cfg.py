@@ -47,3 +47,21 @@ def test_unknown_agent_key_is_named():
 def test_wrong_type_is_named_before_the_env_is_built():
     with pytest.raises(RunConfigError, match=r"agent\.algorithm\.learning_rate='abc' has type str; expected float"):
         learner_cfg(config("agent.algorithm.learning_rate=abc"))
+
+
+def test_the_short_schedule_scales_every_iteration_count_and_the_command_line_still_wins():
+    paper, short = config(), config("schedule=short")
+    assert paper.train.max_iterations is None and paper.agent.algorithm.beta_steps == 9000
+    assert short.train.max_iterations == 2000 and short.agent.algorithm.beta_steps == 1800
+    assert list(short.agent.algorithm.roa_coef_schedule) == [0.0, 0.1, 600, 1400]
+    assert {k: v for k, v in short.agent.items() if k != "algorithm"} == {
+        k: v for k, v in paper.agent.items() if k != "algorithm"
+    }
+    assert config("schedule=short", "train.max_iterations=7").train.max_iterations == 7
+    learner = learner_cfg(short, max_iterations=short.train.max_iterations)
+    assert learner["algorithm"]["beta_steps"] == 1800 and learner["max_iterations"] == 2000
+
+
+def test_a_schedule_made_for_another_learner_is_refused_naming_the_key():
+    with pytest.raises(RunConfigError, match=r"agent.algorithm.beta_steps is not a setting of this task's learner"):
+        learner_cfg(config("task=go2_flat", "schedule=short"))

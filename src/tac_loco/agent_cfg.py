@@ -44,7 +44,13 @@ def register_agent_group(task_dir: Path) -> None:
 
 
 def check_agent_types(agent: DictConfig | dict, defaults: dict[str, Any], prefix: str = "agent") -> None:
-    """Fail naming the key when an override changed a value's type (an int where a float was is fine)."""
+    """Fail naming the key when an override changed a value's type (an int where a float was is fine) or added a key
+    the task's learner does not have (``+agent...``, a ``schedule`` preset made for another task)."""
+    unknown = sorted(set(agent) - set(defaults))
+    if unknown:
+        raise RunConfigError(
+            f"{prefix}.{unknown[0]} is not a setting of this task's learner; allowed under {prefix}: {sorted(defaults)}"
+        )
     for key, default in defaults.items():
         value = agent[key]
         name = f"{prefix}.{key}"
