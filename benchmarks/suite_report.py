@@ -1,0 +1,45 @@
+"""Markdown tables of a GPU suite's results.jsonl (``benchmarks/gpu_suite.sh``), for docs/benchmarks.md.
+
+    python benchmarks/suite_report.py results.jsonl
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+ENV_COLUMNS = ("num_envs", "env_steps_per_s", "physics_env_steps_per_s", "manager_overhead", "host_syncs", "build_s")
+TRAIN_COLUMNS = ("num_envs", "env_steps_per_s", "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "build_s")
+
+
+def table(rows: list[dict], columns: tuple[str, ...]) -> str:
+    """One markdown table: the suite step, its exit status, then ``columns`` of its JSON result."""
+    lines = ["| step | rc | " + " | ".join(columns) + " |", "|" + " --- |" * (len(columns) + 2)]
+    for row in rows:
+        result = row.get("result") or {}
+        values = [json.dumps(result.get(column)) if column in result else "-" for column in columns]
+        lines.append(f"| {row['step']} | {row['rc']} | " + " | ".join(values) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results", type=Path, help="results.jsonl of a suite run")
+    args = parser.parse_args(argv)
+    rows = [json.loads(line) for line in args.results.read_text().splitlines() if line.strip()]
+    kinds: dict[str, list[dict]] = {"env": [], "train": [], "other": []}
+    for row in rows:
+        result = row.get("result") or {}
+        kind = "env" if "manager_overhead" in result else "train" if result.get("benchmark") == "train" else "other"
+        kinds[kind].append(row)
+    names = {(row.get("result") or {}).get("device_name") for row in rows}
+    print(f"GPU: {', '.join(sorted(n for n in names if n))}\n")
+    print(table(kinds["env"], ENV_COLUMNS), "\n")
+    print(table(kinds["train"], TRAIN_COLUMNS), "\n")
+    for row in kinds["other"]:
+        print(f"- {row['step']} (rc {row['rc']}, {row['wall_s']} s): {json.dumps(row.get('result'))[:400]}")
+
+
+if __name__ == "__main__":
+    main()
