@@ -54,3 +54,19 @@ def test_soak_stops_on_its_time_budget_with_the_counts_so_far(capsys):
     assert result["env_steps"] == 200 and result["env_steps_asked"] == 400  # checked every 100 control steps
     assert result["crashes"] == 0 and result["rewards_and_observations_finite"]
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1]) == result
+
+
+def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
+    env = {"device_name": "GPU X", "num_envs": 4096, "env_steps_per_s": 5, "manager_overhead": 0.2, "host_syncs": []}
+    rows = [
+        {"step": "env_4096", "rc": 0, "wall_s": 3, "result": env},
+        {"step": "train_4096", "rc": 0, "wall_s": 3, "result": {"benchmark": "train", "learn_s": 0.5}},
+        {"step": "profile_4096", "rc": 124, "wall_s": 90, "result": None},
+    ]
+    results = tmp_path / "results.jsonl"
+    results.write_text("".join(json.dumps(row) + "\n" for row in rows))
+    load("suite_report").main([str(results)])
+    out = capsys.readouterr().out
+    assert out.startswith("GPU: GPU X\n")
+    assert "| env_4096 | 0 | 4096 | 5 | - | 0.2 | [] | - |" in out
+    assert "| train_4096 | 0 | - | - | - | - | 0.5 | - | - |" in out and "- profile_4096 (rc 124, 90 s): null" in out
