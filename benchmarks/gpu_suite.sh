@@ -2,25 +2,35 @@
 # The GPU session plan, run on the device machine from the repository root.
 #
 #   bash benchmarks/gpu_suite.sh start WAIT_S   # launch the plan in the background (setsid), wait, collect
+#   PLAN=repro TASKS="tac_loco tac_loco_proprio" REPRO_MIN=8 RUN=short_s0 bash benchmarks/gpu_suite.sh start WAIT_S
 #   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect
 #   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
 #
 # The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
-# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt and, per training run, its
-# stdout, its latest checkpoint without env state (tac_loco.rl.slim) and <task>.tar (events, exported policy, config).
+# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt and, per training run,
+# <task>.tar (its stdout, events, exported policy, config) and its latest checkpoint without env state
+# (tac_loco.rl.slim), in 15 MiB parts when larger (cat <name>.part.* > <name>).
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
+# PLAN=plan (the default): the benchmarks, a soak and short training runs. PLAN=repro: the reproduction runs
+# (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
+# (a slim checkpoint: train.fresh_envs=true) when the repository holds one.
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
 TRAIN_MIN=${TRAIN_MIN:-3}
 SOAK_MIN=${SOAK_MIN:-5}
 GO2_MIN=${GO2_MIN:-2}
+REPRO_MIN=${REPRO_MIN:-8}
 RUN=${RUN:-gpu_$(date +%m%d)}
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
 TASK=TacLoco-Go2-WX250s-Tactile-v0
+
+limit() {  # limit MINUTES EXTRA_S: a step's timeout in whole seconds (MINUTES may be fractional)
+  awk -v m="$1" -v e="$2" 'BEGIN { printf "%d", m * 60 + e }'
+}
 
 step() {  # step NAME TIMEOUT_S COMMAND...
   local name=$1 limit=$2; shift 2
@@ -51,12 +61,12 @@ plan() {
   done
   step go2_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 --steps 200
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
-  step soak_4096 $((SOAK_MIN * 60 + 180)) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
+  step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN" &
   local soak=$!
-  step train_tac_loco $((TRAIN_MIN * 60 + 240)) python train.py task=tac_loco train.log_dir="$S/logs" \
+  step train_tac_loco $(limit "$TRAIN_MIN" 240) python train.py task=tac_loco train.log_dir="$S/logs" \
     train.run_name="$RUN" train.max_minutes="$TRAIN_MIN" train.save_interval=25
-  step train_go2_flat $((GO2_MIN * 60 + 180)) python train.py task=go2_flat train.log_dir="$S/logs" \
+  step train_go2_flat $(limit "$GO2_MIN" 180) python train.py task=go2_flat train.log_dir="$S/logs" \
     train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   wait "$soak"
   step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
@@ -65,17 +75,36 @@ plan() {
   touch "$S/plan.done"
 }
 
-collect() {  # results, log, and per training run: its stdout, latest checkpoint (slim) and <task>.tar (rest of the run)
+repro() {
+  local task latest resume
+  for task in ${TASKS:-tac_loco}; do
+    resume=()
+    latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    if [ -n "$latest" ]; then
+      mkdir -p "$S/logs/$task/$RUN" && cp "runs/$task/$RUN/$latest" "$S/logs/$task/$RUN/"
+      resume=(train.resume="$S/logs/$task/$RUN/$latest" train.fresh_envs=true)
+    fi
+    step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
+      train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 "${resume[@]}"
+  done
+  touch "$S/plan.done"
+}
+
+collect() {  # results, log and, per training run, <task>.tar (stdout, events, export, config) and its latest checkpoint
   cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
   cat "$S/progress.txt" 2>/dev/null
-  local run_dir task latest
+  local run_dir task latest slim
   for run_dir in "$S"/logs/*/"$RUN"; do
     [ -d "$run_dir" ] || continue
     task=$(basename "$(dirname "$run_dir")")
-    [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$OUT/train_$task.log"
-    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
-    [ -n "$latest" ] && python -m tac_loco.rl.slim "$run_dir/$latest" "$OUT/${task}_$latest"
+    [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$run_dir/train_stdout.log"
     tar -cf "$OUT/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
+    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    [ -n "$latest" ] || continue
+    slim="$OUT/${task}_$latest"
+    python -m tac_loco.rl.slim "$run_dir/$latest" "$slim"
+    # a file comes back only under 16 MiB: larger ones in parts (cat them back together in order)
+    if [ "$(stat -c %s "$slim")" -gt $((15 * 1024 * 1024)) ]; then split -b 15M "$slim" "$slim.part." && rm "$slim"; fi
   done
   ls -la "$OUT"
 }
@@ -88,11 +117,13 @@ wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass
 
 case "${1:-}" in
   plan) plan ;;
+  repro) repro ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     rm -rf "$S" && mkdir -p "$S/repo"
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" \
-      SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" RUN="$RUN" bash benchmarks/gpu_suite.sh plan > "$S/plan.out" 2>&1 < /dev/null &)
+      SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" REPRO_MIN="$REPRO_MIN" RUN="$RUN" TASKS="${TASKS:-tac_loco}" \
+      bash benchmarks/gpu_suite.sh "${PLAN:-plan}" > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
   wait) wait_for "${2:-500}"; collect ;;
   stop)
