@@ -18,13 +18,15 @@ from omegaconf import DictConfig
 
 from tac_loco.env_tree import register_env_group
 from tac_loco.eval.evaluation import evaluate
+from tac_loco.run_checks import input_errors_exit
 
 register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
-    evaluate(cfg)
+    with input_errors_exit():
+        evaluate(cfg)
 
 
 if __name__ == "__main__":

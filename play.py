@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 from tac_loco.env_tree import env_cfg_transform, register_env_group
 from tac_loco.launch import make_task_env, resolve_device
 from tac_loco.policies import check_policy, make_policy
-from tac_loco.run_checks import RunConfigError, check_run_cfg
+from tac_loco.run_checks import RunConfigError, check_run_cfg, input_errors_exit
 
 PLAY_NUM_ENVS = 2
 FALLBACK_RRD = "{task}_play.rrd"
@@ -91,7 +91,8 @@ register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 
 @hydra.main(config_path="tasks", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
-    play(cfg)
+    with input_errors_exit():
+        play(cfg)
 
 
 if __name__ == "__main__":

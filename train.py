@@ -32,7 +32,7 @@ from omegaconf import DictConfig, OmegaConf
 from tac_loco.agent_cfg import register_agent_group
 from tac_loco.env_tree import RUN_KEYS as ENV_RUN_KEYS
 from tac_loco.env_tree import register_env_group
-from tac_loco.run_checks import RunConfigError, check_run_cfg
+from tac_loco.run_checks import RunConfigError, check_run_cfg, input_errors_exit
 
 GPU_DEFAULTS = {"num_envs": 4096, "max_iterations": 10000}
 CPU_DEFAULTS = {"num_envs": 4, "max_iterations": 10}
@@ -282,7 +282,8 @@ register_env_group(Path(__file__).resolve().parent / "tasks" / "task")
 @hydra.main(config_path="tasks", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
     torch.backends.cudnn.deterministic = True
-    outcome = run(cfg)
+    with input_errors_exit():
+        outcome = run(cfg)
     if outcome.stopped_by in ("SIGINT", "SIGTERM"):
         sys.exit(128 + signal.Signals[outcome.stopped_by].value)
 

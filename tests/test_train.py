@@ -154,3 +154,11 @@ def test_two_ranks_on_the_cpu_write_one_run_from_rank_zero(tmp_path):
     saved = torch.load(checkpoints[0], weights_only=False)
     assert "env_state" not in saved["infos"]  # each rank has its own envs
     assert (run_dirs[0] / "config.yaml").is_file() and (run_dirs[0] / "exported" / "policy.json").is_file()
+
+
+@pytest.mark.parametrize("script", ["train.py", "play.py", "evaluate.py"])
+def test_a_bad_value_is_one_line_naming_the_key_and_exit_status_2(script):
+    result = subprocess.run([sys.executable, script, "env.num_envs=0", "sim.device=cpu"], check=False,
+                            capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert "error: env.num_envs=0 must be >= 1" in result.stderr and "Traceback" not in result.stderr

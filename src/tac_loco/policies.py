@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.run_checks import RunConfigError
+
 if TYPE_CHECKING:
     from tensordict import TensorDict
 
@@ -22,7 +24,7 @@ BUILTIN_POLICIES = ("zero", "random")
 Policy = Callable[["TensorDict"], torch.Tensor]
 
 
-class PolicyError(ValueError):
+class PolicyError(RunConfigError):
     """A policy key that names nothing usable, or a checkpoint that does not load; the message names the key."""
 
 

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import math
 import re
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from omegaconf import DictConfig
@@ -87,3 +90,15 @@ def check_run_cfg(cfg: DictConfig, entry: str) -> None:
                 check_writable_output(key, path)
             except ValueError as error:
                 raise RunConfigError(str(error)) from error
+
+
+@contextmanager
+def input_errors_exit() -> Iterator[None]:
+    """Around an entry point's work: a config or input mistake (``RunConfigError``, a missing file) prints its one-line
+    message, which names the key, and exits with status 2; a traceback would only bury the line."""
+    try:
+        yield
+    except (RunConfigError, FileNotFoundError) as error:
+        print(f"error: {error}", file=sys.stderr, flush=True)
+        raise SystemExit(2) from None
+
