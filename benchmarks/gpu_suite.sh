@@ -15,6 +15,8 @@
 # PLAN=plan (the default): the benchmarks, a soak and short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one.
+# The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
+# (git-ignored) on a later lease's start call, it spares that machine the first compile.
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}
@@ -60,6 +62,7 @@ plan() {
     step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
   done
   step go2_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 --steps 200
+  save_kernel_cache
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
   step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN" &
@@ -90,9 +93,26 @@ repro() {
   touch "$S/plan.done"
 }
 
+KERNEL_CACHE=${WARP_CACHE_PATH:-$HOME/.cache/warp}
+
+save_kernel_cache() {  # the compiled kernels, for later leases: a fresh machine spends ~3 minutes compiling them
+  tar -czf "$S/kernel_cache.tgz.tmp" -C "$KERNEL_CACHE" . && mv "$S/kernel_cache.tgz.tmp" "$S/kernel_cache.tgz"
+  echo "$(date +%T) kernel cache $(du -sh "$KERNEL_CACHE" | cut -f1) -> $(du -h "$S/kernel_cache.tgz" | cut -f1)" >> "$S/progress.txt"
+}
+
+restore_kernel_cache() {  # .kernel_cache/kernel_cache.tgz.part.* carried from an earlier lease's collect
+  ls .kernel_cache/kernel_cache.tgz.part.* > /dev/null 2>&1 || return 0
+  mkdir -p "$KERNEL_CACHE" && cat .kernel_cache/kernel_cache.tgz.part.* | tar -xz -C "$KERNEL_CACHE" \
+    && echo "kernel cache restored: $(du -sh "$KERNEL_CACHE" | cut -f1)"
+}
+
 collect() {  # results, log and, per training run, <task>.tar (stdout, events, export, config) and its latest checkpoint
   cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
   cat "$S/progress.txt" 2>/dev/null
+  if [ -f "$S/kernel_cache.tgz" ] && [ ! -f "$S/kernel_cache.sent" ] \
+    && [ "$(stat -c %s "$S/kernel_cache.tgz")" -le $((45 * 1024 * 1024)) ]; then
+    split -b 15M "$S/kernel_cache.tgz" "$OUT/kernel_cache.tgz.part." && touch "$S/kernel_cache.sent"
+  fi
   local run_dir task latest slim
   for run_dir in "$S"/logs/*/"$RUN"; do
     [ -d "$run_dir" ] || continue
@@ -120,6 +140,7 @@ case "${1:-}" in
   repro) repro ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     rm -rf "$S" && mkdir -p "$S/repo"
+    restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" \
       SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" REPRO_MIN="$REPRO_MIN" RUN="$RUN" TASKS="${TASKS:-tac_loco}" \
