@@ -78,17 +78,21 @@ plan() {
   touch "$S/plan.done"
 }
 
-repro() {
-  local task latest resume
+repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
+  local task latest resume total left
+  total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
   for task in ${TASKS:-tac_loco}; do
-    resume=()
+    resume=() left=$total
     latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
     if [ -n "$latest" ]; then
+      left=$((total - $(echo "$latest" | tr -dc 0-9) - 1))
       mkdir -p "$S/logs/$task/$RUN" && cp "runs/$task/$RUN/$latest" "$S/logs/$task/$RUN/"
       resume=(train.resume="$S/logs/$task/$RUN/$latest" train.fresh_envs=true)
     fi
+    if [ "$left" -le 0 ]; then echo "$(date +%T) $task/$RUN: all $total iterations done" >> "$S/progress.txt"; continue; fi
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
-      train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 "${resume[@]}"
+      train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
+      train.max_iterations="$left" "${resume[@]}"
   done
   touch "$S/plan.done"
 }
