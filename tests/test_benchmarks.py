@@ -70,3 +70,38 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     assert out.startswith("GPU: GPU X\n")
     assert "| env_4096 | 0 | 4096 | 5 | - | 0.2 | [] | - |" in out
     assert "| train_4096 | 0 | - | - | - | - | 0.5 | - | - |" in out and "- profile_4096 (rc 124, 90 s): null" in out
+
+
+def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
+    import os
+    import subprocess
+
+    import numpy as np
+    import torch
+
+    session, out = tmp_path / "session", tmp_path / "out"
+    run_dir = session / "logs" / "tac_loco" / "r0"
+    (run_dir / "exported").mkdir(parents=True)
+    (run_dir / "events.out.tfevents.1").write_text("events")
+    (session / "results.jsonl").write_text('{"step": "env_4096"}\n')
+    (session / "log.txt").write_text("log\n")
+    (session / "train_tac_loco.stdout").write_text("train: done\n")
+    weights = {"w": torch.zeros(4_500_000)}  # 18 MB: more than one file may carry back
+    for iteration in (9, 10):
+        infos = {"learning_rate": 1e-3, "env_state": {"q": np.zeros(10)}}
+        torch.save({"actor_state_dict": weights, "iter": iteration, "infos": infos}, run_dir / f"model_{iteration}.pt")
+    env = {**os.environ, "S": str(session), "OUT": str(out), "RUN": "r0"}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "wait", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    names = sorted(path.name for path in out.iterdir())
+    assert names == ["log.txt", "results.jsonl", "tac_loco.tar", "tac_loco_model_10.pt.part.aa",
+                     "tac_loco_model_10.pt.part.ab"]
+    joined = tmp_path / "joined.pt"
+    joined.write_bytes(b"".join((out / name).read_bytes() for name in names[3:]))
+    slim = torch.load(joined, weights_only=False)
+    assert slim["iter"] == 10 and "env_state" not in slim["infos"]
+    assert torch.equal(slim["actor_state_dict"]["w"], weights["w"])
+    tar = subprocess.run(["tar", "-tf", str(out / "tac_loco.tar")], check=True, capture_output=True, text=True)
+    listed = tar.stdout
+    assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
