@@ -84,12 +84,12 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   for task in ${TASKS:-tac_loco}; do
     resume=() left=$total
     latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    [ -n "$latest" ] && left=$((total - $(echo "$latest" | tr -dc 0-9) - 1))
+    if [ "$left" -le 0 ]; then echo "$(date +%T) $task/$RUN: all $total iterations done" >> "$S/progress.txt"; continue; fi
     if [ -n "$latest" ]; then
-      left=$((total - $(echo "$latest" | tr -dc 0-9) - 1))
       mkdir -p "$S/logs/$task/$RUN" && cp "runs/$task/$RUN/$latest" "$S/logs/$task/$RUN/"
       resume=(train.resume="$S/logs/$task/$RUN/$latest" train.fresh_envs=true)
     fi
-    if [ "$left" -le 0 ]; then echo "$(date +%T) $task/$RUN: all $total iterations done" >> "$S/progress.txt"; continue; fi
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
       train.max_iterations="$left" "${resume[@]}"

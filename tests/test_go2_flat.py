@@ -1,5 +1,6 @@
 """The Go2-only flat velocity task, built from configs on the generic core: it builds, steps and trains on the CPU."""
 
+import json
 import shutil
 import subprocess
 import sys
@@ -9,11 +10,15 @@ import gymnasium
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from onnx.reference import ReferenceEvaluator
 from test_env_sync_free import no_host_reads
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 import train
 from tac_loco.envs import rl_cfg
+from tac_loco.rl.checkpoint import load_inference_policy
+from tac_loco.rl.export import export_env_policy
+from tac_loco.rl.runner import TacLocoRunner
 from tac_loco.robots.go2 import LEG_JOINTS
 from tac_loco.tasks import GO2_FLAT_TASK_ID
 
@@ -84,14 +89,6 @@ def test_one_training_iteration_on_the_cpu(tmp_path):
 
 
 def test_the_exported_mlp_policy_acts_like_the_checkpoint(env, tmp_path):
-    import json
-
-    from onnx.reference import ReferenceEvaluator
-
-    from tac_loco.rl.checkpoint import load_inference_policy
-    from tac_loco.rl.export import export_env_policy
-    from tac_loco.rl.runner import TacLocoRunner
-
     cfg = rl_cfg(GO2_FLAT_TASK_ID)(env.cfg, max_iterations=1, experiment_name="go2_flat")
     runner = TacLocoRunner(env, cfg, log_dir=None, device="cpu", run_config={})
     paths = export_env_policy(runner, env, tmp_path)
