@@ -65,3 +65,12 @@ def test_the_short_schedule_scales_every_iteration_count_and_the_command_line_st
 def test_a_schedule_made_for_another_learner_is_refused_naming_the_key():
     with pytest.raises(RunConfigError, match=r"agent.algorithm.beta_steps is not a setting of this task's learner"):
         learner_cfg(config("task=go2_flat", "schedule=short"))
+
+
+def test_a_list_setting_checks_its_items_like_the_env_tree():
+    with pytest.raises(
+        RunConfigError, match=r"agent\.algorithm\.roa_coef_schedule=\[0\.0, 'x', 600, 1400\] has type list; expected"
+    ):
+        learner_cfg(config("agent.algorithm.roa_coef_schedule=[0.0,x,600,1400]"))
+    learner = learner_cfg(config("agent.algorithm.learning_rate=1"))
+    assert learner["algorithm"]["learning_rate"] == 1

@@ -15,6 +15,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
+from tac_loco.env_tree import check_like_default
 from tac_loco.run_checks import RunConfigError
 
 RUN_KEYS = ("seed", "max_iterations", "save_interval", "experiment_name", "run_name", "logger", "print_model", "tf32")
@@ -56,11 +57,8 @@ def check_agent_types(agent: DictConfig | dict, defaults: dict[str, Any], prefix
         name = f"{prefix}.{key}"
         if isinstance(default, dict):
             check_agent_types(value, default, name)
-        elif default is not None and not _same_kind(value, default):
-            raise RunConfigError(
-                f"{name}={value!r} has type {type(value).__name__}; expected {type(default).__name__} "
-                f"like the default {default!r}"
-            )
+        else:
+            check_like_default(value, default, name)
 
 
 def learner_cfg(cfg: DictConfig, **run: Any) -> dict[str, Any]:
@@ -70,13 +68,3 @@ def learner_cfg(cfg: DictConfig, **run: Any) -> dict[str, Any]:
     agent: dict[str, Any] = OmegaConf.to_container(cfg.agent, resolve=True)  # type: ignore[assignment]  # DictConfig -> dict
     check_agent_types(agent, agent_defaults(cfg.task.id))
     return {**agent, **run}
-
-
-def _same_kind(value: Any, default: Any) -> bool:
-    if isinstance(default, bool) or isinstance(value, bool):
-        return isinstance(value, bool) and isinstance(default, bool)
-    if isinstance(default, int | float):
-        return isinstance(value, int | float)
-    if isinstance(default, list | tuple):
-        return isinstance(value, list | tuple)
-    return isinstance(value, type(default))

@@ -309,9 +309,22 @@ def _kind_of(default: Any) -> Any:
         return type(default)
     if isinstance(default, list | tuple):
         kinds = {_kind_of(item) for item in default}
+        if kinds == {int | float, float}:  # a list of ints and floats, like [0.0, 0.1, 3000, 7000], holds numbers
+            kinds = {int | float}
         item = kinds.pop() if len(kinds) == 1 else Any
         return types.GenericAlias(tuple, (item, ...)) if isinstance(default, tuple) else types.GenericAlias(list, item)
     return Any
+
+
+def check_like_default(value: Any, default: Any, key: str) -> Any:
+    """``value`` as a setting whose default is ``default`` takes it (a float from an int, a tuple from a list), else
+    ``RunConfigError`` naming ``key``, the full dotted name. The check of settings without a type hint: term params
+    here, the learner's ``agent`` tree (``tac_loco.agent_cfg``)."""
+    hint = _kind_of(default)
+    try:
+        return _as(value, hint)
+    except _Mismatch:
+        raise RunConfigError(_type_message(key, value, hint, default)) from None
 
 
 def _coerce(value: Any, hint: Any, path: str, default: Any) -> Any:
@@ -363,8 +376,12 @@ def _as(value: Any, hint: Any) -> Any:
 
 
 def _type_error(path: str, value: Any, hint: Any, default: Any) -> RunConfigError:
-    like = f" like the default {_plain(default, path)!r}" if default is not None else " (the default is null)"
-    return RunConfigError(f"{_key(path)}={value!r} has type {type(value).__name__}; expected {_describe(hint)}{like}")
+    return RunConfigError(_type_message(_key(path), value, hint, _plain(default, path)))
+
+
+def _type_message(key: str, value: Any, hint: Any, default: Any) -> str:
+    like = f" like the default {default!r}" if default is not None else " (the default is null)"
+    return f"{key}={value!r} has type {type(value).__name__}; expected {_describe(hint)}{like}"
 
 
 def _describe(hint: Any) -> str:
