@@ -16,7 +16,8 @@
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one.
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
-# (git-ignored) on a later lease's start call, it spares that machine the first compile.
+# (git-ignored) on a later lease's start call, it spares that machine the first compile. benchmarks/precompile_cuda.py
+# writes the same parts on a machine without a GPU.
 set -uo pipefail
 S=${S:-/tmp/session}
 OUT=${OUT:-/tmp/out}

@@ -2,6 +2,8 @@
 
 import importlib.util
 import json
+import random
+import tarfile
 from pathlib import Path
 
 import pytest
@@ -105,3 +107,24 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
     tar = subprocess.run(["tar", "-tf", str(out / "tac_loco.tar")], check=True, capture_output=True, text=True)
     listed = tar.stdout
     assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
+
+
+def test_precompile_packs_only_the_cuda_artifacts_in_parts(tmp_path, monkeypatch):
+    precompile = load("precompile_cuda")
+    module_dir = tmp_path / "cache" / "1.19.0" / "wp_mod_abc1234"
+    module_dir.mkdir(parents=True)
+    for name in ("wp_mod_abc1234.sm90.cubin", "wp_mod_abc1234.meta", "wp_mod_abc1234.cu", "wp_mod_abc1234.cpu1.o"):
+        (module_dir / name).write_bytes(b"x" * 100)
+    (tmp_path / "cache" / "1.19.0" / "lto").mkdir()
+    lto_bytes = random.Random(0).randbytes(3000)  # incompressible: three parts
+    (tmp_path / "cache" / "1.19.0" / "lto" / "f00.lto").write_bytes(lto_bytes)
+    monkeypatch.setattr(precompile, "PART_BYTES", 1000)
+    parts = precompile.pack(tmp_path / "cache", tmp_path / "out" / "kernel_cache.tgz")
+    assert [part.name for part in parts][:2] == ["kernel_cache.tgz.part.aa", "kernel_cache.tgz.part.ab"]
+    assert all(part.stat().st_size <= 1000 for part in parts)
+    joined = tmp_path / "joined.tgz"
+    joined.write_bytes(b"".join(part.read_bytes() for part in parts))
+    with tarfile.open(joined) as archive:
+        names = sorted(archive.getnames())
+    module = "1.19.0/wp_mod_abc1234/wp_mod_abc1234"
+    assert names == ["1.19.0/lto/f00.lto", f"{module}.meta", f"{module}.sm90.cubin"]
