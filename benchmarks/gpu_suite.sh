@@ -127,6 +127,7 @@ collect() {  # results, log and, per training run, <task>.tar (stdout, events, e
     latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
     [ -n "$latest" ] || continue
     slim="$OUT/${task}_$latest"
+    rm -f "$OUT/${task}"_model_*  # an earlier collect's checkpoint: one per run comes back
     python -m tac_loco.rl.slim "$run_dir/$latest" "$slim"
     # a file comes back only under 16 MiB: larger ones in parts (cat them back together in order)
     if [ "$(stat -c %s "$slim")" -gt $((15 * 1024 * 1024)) ]; then split -b 15M "$slim" "$slim.part." && rm "$slim"; fi
@@ -134,9 +135,12 @@ collect() {  # results, log and, per training run, <task>.tar (stdout, events, e
   ls -la "$OUT"
 }
 
-wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass
-  local until=$((SECONDS + $1))
-  while [ ! -f "$S/plan.done" ] && [ $SECONDS -lt $until ]; do sleep 5; done
+wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collecting every 120 s so that a call cut off
+  local until=$((SECONDS + $1)) next=$((SECONDS + 120))  # by its limit still brings back what was done
+  while [ ! -f "$S/plan.done" ] && [ $SECONDS -lt $until ]; do
+    sleep 5
+    if [ $SECONDS -ge $next ]; then collect > /dev/null 2>&1; next=$((SECONDS + 120)); fi
+  done
   [ -f "$S/plan.done" ] && echo "plan done"
 }
 
