@@ -14,7 +14,9 @@
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
 # PLAN=plan (the default): the benchmarks, a soak and short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
-# (a slim checkpoint: train.fresh_envs=true) when the repository holds one.
+# (a slim checkpoint: train.fresh_envs=true) when the repository holds one. PLAN=eval: evaluate.py on each task's
+# runs/<task>/<RUN>/exported/policy.pt (EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
+# (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar.
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
 # (git-ignored) on a later lease's start call, it spares that machine the first compile. benchmarks/precompile_cuda.py
 # writes the same parts on a machine without a GPU.
@@ -25,6 +27,9 @@ TRAIN_MIN=${TRAIN_MIN:-3}
 SOAK_MIN=${SOAK_MIN:-5}
 GO2_MIN=${GO2_MIN:-2}
 REPRO_MIN=${REPRO_MIN:-8}
+EVAL_MIN=${EVAL_MIN:-8}
+EPISODES=${EPISODES:-8000}
+SCENARIOS=${SCENARIOS:-sphere strawberry push}
 RUN=${RUN:-gpu_$(date +%m%d)}
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
@@ -98,6 +103,30 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   touch "$S/plan.done"
 }
 
+evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
+  local task policy scenario name
+  for task in ${TASKS:-tac_loco}; do
+    policy="runs/$task/$RUN/exported/policy.pt"
+    if [ ! -f "$policy" ]; then echo "$(date +%T) $task/$RUN: no $policy to evaluate" >> "$S/progress.txt"; continue; fi
+    for scenario in base $(case " ${GENERALISE:-tac_loco tac_loco_proprio} " in *" $task "*) echo "$SCENARIOS" ;; esac); do
+      name="eval_${task}_$scenario"
+      mkdir -p "$S/eval/$name"
+      step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
+        eval.episodes="$EPISODES" eval.out="$S/eval/$name/summary.json" eval.plots_dir="$S/eval/$name" \
+        $(scenario_overrides "$scenario")
+    done
+  done
+  touch "$S/plan.done"
+}
+
+scenario_overrides() {  # base: the training object; sphere, strawberry, ...: an unseen object; push: extra 5.6 N pushes
+  case "$1" in
+    base) ;;
+    push) echo "eval.disturbance_n=5.6" ;;
+    *) echo "eval.object=$1" ;;
+  esac
+}
+
 KERNEL_CACHE=${WARP_CACHE_PATH:-$HOME/.cache/warp}
 
 save_kernel_cache() {  # the compiled kernels, for later leases: a fresh machine spends ~3 minutes compiling them
@@ -111,8 +140,16 @@ restore_kernel_cache() {  # .kernel_cache/kernel_cache.tgz.part.* carried from a
     && echo "kernel cache restored: $(du -sh "$KERNEL_CACHE" | cut -f1)"
 }
 
+in_parts() {  # a file comes back only under 16 MiB: larger ones in 15 MiB parts (cat them back together in order)
+  if [ "$(stat -c %s "$1")" -gt $((15 * 1024 * 1024)) ]; then split -b 15M "$1" "$1.part." && rm "$1"; fi
+}
+
 collect() {  # results, log and, per training run, <task>.tar (stdout, events, export, config) and its latest checkpoint
   cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
+  if [ -d "$S/eval" ]; then
+    rm -f "$OUT"/eval.tar*
+    tar -cf "$OUT/eval.tar" -C "$S/eval" . && in_parts "$OUT/eval.tar"
+  fi
   cat "$S/progress.txt" 2>/dev/null
   if [ -f "$S/kernel_cache.tgz" ] && [ ! -f "$S/kernel_cache.sent" ] \
     && [ "$(stat -c %s "$S/kernel_cache.tgz")" -le $((45 * 1024 * 1024)) ]; then
@@ -129,8 +166,7 @@ collect() {  # results, log and, per training run, <task>.tar (stdout, events, e
     slim="$OUT/${task}_$latest"
     rm -f "$OUT/${task}"_model_*  # an earlier collect's checkpoint: one per run comes back
     python -m tac_loco.rl.slim "$run_dir/$latest" "$slim"
-    # a file comes back only under 16 MiB: larger ones in parts (cat them back together in order)
-    if [ "$(stat -c %s "$slim")" -gt $((15 * 1024 * 1024)) ]; then split -b 15M "$slim" "$slim.part." && rm "$slim"; fi
+    in_parts "$slim"
   done
   ls -la "$OUT"
 }
@@ -147,12 +183,14 @@ wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collec
 case "${1:-}" in
   plan) plan ;;
   repro) repro ;;
+  eval) evaluations ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     rm -rf "$S" && mkdir -p "$S/repo"
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" \
       SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" REPRO_MIN="$REPRO_MIN" RUN="$RUN" TASKS="${TASKS:-tac_loco}" \
+      EVAL_MIN="$EVAL_MIN" EPISODES="$EPISODES" SCENARIOS="$SCENARIOS" GENERALISE="${GENERALISE:-tac_loco tac_loco_proprio}" \
       bash benchmarks/gpu_suite.sh "${PLAN:-plan}" > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
   wait) wait_for "${2:-500}"; collect ;;
