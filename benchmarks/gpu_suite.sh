@@ -5,6 +5,7 @@
 #   PLAN=repro TASKS="tac_loco tac_loco_proprio" REPRO_MIN=8 RUN=short_s0 bash benchmarks/gpu_suite.sh start WAIT_S
 #   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect
 #   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
+#   RUN=short_s0 bash benchmarks/gpu_suite.sh unpack FILES_AT   # here: what a call brought back, into the repository
 #
 # The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
@@ -180,6 +181,37 @@ wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collec
   [ -f "$S/plan.done" ] && echo "plan done"
 }
 
+unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/, the kernel cache, results, evaluations
+  local from=$1 tar task run_dir tmp stamp ckpt
+  stamp=$(date +%Y%m%d_%H%M%S)
+  for tar in "$from"/*.tar; do
+    [ -f "$tar" ] || continue
+    task=$(basename "$tar" .tar)
+    [ "$task" = eval ] && continue
+    run_dir="runs/$task/$RUN" tmp=$(mktemp -d)
+    mkdir -p "$run_dir" && tar -xf "$tar" -C "$tmp"
+    [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log"  # one per call
+    cp -r "$tmp"/. "$run_dir"/ && rm -rf "$tmp"
+    ckpt=$(ls "$from" | grep -E "^${task}_model_[0-9]+\.pt(\.part\.aa)?$" | head -1)
+    if [ -n "$ckpt" ]; then  # the run's one checkpoint, replaced
+      rm -f "$run_dir"/model_*.pt
+      ckpt=${ckpt%.part.aa}
+      cat "$from/$ckpt"* > "$run_dir/${ckpt#"${task}_"}"
+    fi
+    echo "$run_dir: $(ls "$run_dir" | tr '\n' ' ')"
+  done
+  if ls "$from"/kernel_cache.tgz.part.* > /dev/null 2>&1; then
+    mkdir -p .kernel_cache && rm -f .kernel_cache/kernel_cache.tgz.part.* && cp "$from"/kernel_cache.tgz.part.* .kernel_cache/
+  fi
+  if ls "$from"/eval.tar* > /dev/null 2>&1; then
+    mkdir -p "results/$RUN" && cat "$from"/eval.tar* | tar -x -C "results/$RUN" && echo "results/$RUN: evaluations"
+  fi
+  mkdir -p benchmarks/results
+  [ -f "$from/results.jsonl" ] && cp "$from/results.jsonl" "benchmarks/results/${RUN}_$stamp.jsonl"
+  [ -f "$from/log.txt" ] && cp "$from/log.txt" "benchmarks/results/${RUN}_$stamp.log"
+  return 0
+}
+
 case "${1:-}" in
   plan) plan ;;
   repro) repro ;;
@@ -198,5 +230,7 @@ case "${1:-}" in
     # the python process itself (not the timeout wrapping it, which would add a SIGTERM: a second signal aborts)
     pkill -INT -f "^python train.py" && for _ in $(seq 60); do pgrep -f "^python train.py" >/dev/null || break; sleep 2; done
     collect ;;
-  *) echo "usage: bash benchmarks/gpu_suite.sh start|wait [SECONDS] | stop" >&2; exit 2 ;;
+  unpack) [ -d "${2:-}" ] || { echo "usage: RUN=<run> bash benchmarks/gpu_suite.sh unpack FILES_AT" >&2; exit 2; }
+    unpack "$2" ;;
+  *) echo "usage: bash benchmarks/gpu_suite.sh start|wait [SECONDS] | stop | unpack FILES_AT" >&2; exit 2 ;;
 esac

@@ -128,3 +128,34 @@ def test_precompile_packs_only_the_cuda_artifacts_in_parts(tmp_path, monkeypatch
         names = sorted(archive.getnames())
     module = "1.19.0/wp_mod_abc1234/wp_mod_abc1234"
     assert names == ["1.19.0/lto/f00.lto", f"{module}.meta", f"{module}.sm90.cubin"]
+
+
+def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
+    import os
+    import subprocess
+
+    import torch
+
+    files_at, repo = tmp_path / "files", tmp_path / "repo"
+    files_at.mkdir()
+    staged = tmp_path / "staged"
+    (staged / "exported").mkdir(parents=True)
+    (staged / "train_stdout.log").write_text("train: done\n")
+    (staged / "exported" / "policy.pt").write_text("policy")
+    subprocess.run(["tar", "-cf", str(files_at / "tac_loco.tar"), "-C", str(staged), "."], check=True)
+    checkpoint = tmp_path / "model_10.pt"
+    torch.save({"iter": 10, "w": torch.arange(100_000)}, checkpoint)
+    data = checkpoint.read_bytes()
+    (files_at / "tac_loco_model_10.pt.part.aa").write_bytes(data[:1000])
+    (files_at / "tac_loco_model_10.pt.part.ab").write_bytes(data[1000:])
+    (files_at / "results.jsonl").write_text('{"step": "train_tac_loco"}\n')
+    (repo / "runs" / "tac_loco" / "r0").mkdir(parents=True)
+    (repo / "runs" / "tac_loco" / "r0" / "model_5.pt").write_text("older")
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "unpack", str(files_at)], check=True, cwd=repo,
+                   env={**os.environ, "RUN": "r0", "S": str(tmp_path / "s"), "OUT": str(tmp_path / "o")})
+    run_dir = repo / "runs" / "tac_loco" / "r0"
+    assert sorted(path.name for path in run_dir.glob("model_*.pt")) == ["model_10.pt"]
+    assert torch.equal(torch.load(run_dir / "model_10.pt")["w"], torch.arange(100_000))
+    assert (run_dir / "exported" / "policy.pt").read_text() == "policy"
+    assert [path.read_text() for path in run_dir.glob("train_stdout_*.log")] == ["train: done\n"]
+    assert len(list((repo / "benchmarks" / "results").glob("r0_*.jsonl"))) == 1
