@@ -59,7 +59,9 @@ before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .
 
 plan() {
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  cubins "before env_4096"  # the difference tells how many modules this machine compiled itself
   step env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
+  cubins "after env_4096"
   step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
   before before_env_4096 240 benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 100
   before before_train_4096 150 benchmarks/train.py --num-envs 4096 --iterations 3 --warmup 1 --device cuda:0
@@ -129,6 +131,10 @@ scenario_overrides() {  # base: the training object; sphere, strawberry, ...: an
 }
 
 KERNEL_CACHE=${WARP_CACHE_PATH:-$HOME/.cache/warp}
+
+cubins() {  # cubins WHEN: the count of compiled CUDA modules in the kernel cache, in progress.txt
+  echo "$(date +%T) $(find "$KERNEL_CACHE" -name '*.cubin' 2>/dev/null | wc -l) cubins in the kernel cache $1" >> "$S/progress.txt"
+}
 
 save_kernel_cache() {  # the compiled kernels, for later leases: a fresh machine spends ~3 minutes compiling them
   tar -czf "$S/kernel_cache.tgz.tmp" -C "$KERNEL_CACHE" . && mv "$S/kernel_cache.tgz.tmp" "$S/kernel_cache.tgz"
