@@ -31,7 +31,10 @@ REPRO_MIN=${REPRO_MIN:-8}
 EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
+TASKS=${TASKS:-tac_loco}
+GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
+export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan's process
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -90,7 +93,7 @@ plan() {
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
   local task latest resume total left
   total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
-  for task in ${TASKS:-tac_loco}; do
+  for task in $TASKS; do
     resume=() left=$total
     latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
     [ -n "$latest" ] && left=$((total - $(echo "$latest" | tr -dc 0-9) - 1))
@@ -108,10 +111,10 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
 
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
   local task policy scenario name
-  for task in ${TASKS:-tac_loco}; do
+  for task in $TASKS; do
     policy="runs/$task/$RUN/exported/policy.pt"
     if [ ! -f "$policy" ]; then echo "$(date +%T) $task/$RUN: no $policy to evaluate" >> "$S/progress.txt"; continue; fi
-    for scenario in base $(case " ${GENERALISE:-tac_loco tac_loco_proprio} " in *" $task "*) echo "$SCENARIOS" ;; esac); do
+    for scenario in base $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac); do
       name="eval_${task}_$scenario"
       mkdir -p "$S/eval/$name"
       step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
@@ -226,9 +229,7 @@ case "${1:-}" in
     rm -rf "$S" && mkdir -p "$S/repo"
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
-    (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup env S="$S" TRAIN_MIN="$TRAIN_MIN" \
-      SOAK_MIN="$SOAK_MIN" GO2_MIN="$GO2_MIN" REPRO_MIN="$REPRO_MIN" RUN="$RUN" TASKS="${TASKS:-tac_loco}" \
-      EVAL_MIN="$EVAL_MIN" EPISODES="$EPISODES" SCENARIOS="$SCENARIOS" GENERALISE="${GENERALISE:-tac_loco tac_loco_proprio}" \
+    (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
       bash benchmarks/gpu_suite.sh "${PLAN:-plan}" > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
   wait) wait_for "${2:-500}"; collect ;;

@@ -320,19 +320,19 @@ def check_like_default(value: Any, default: Any, key: str) -> Any:
     """``value`` as a setting whose default is ``default`` takes it (a float from an int, a tuple from a list), else
     ``RunConfigError`` naming ``key``, the full dotted name. The check of settings without a type hint: term params
     here, the learner's ``agent`` tree (``tac_loco.agent_cfg``)."""
-    hint = _kind_of(default)
-    try:
-        return _as(value, hint)
-    except _Mismatch:
-        raise RunConfigError(_type_message(key, value, hint, default)) from None
+    return _coerced(value, _kind_of(default), key, default)
 
 
 def _coerce(value: Any, hint: Any, path: str, default: Any) -> Any:
     """``value`` as ``hint`` describes it (tuples from lists, floats from ints), else ``RunConfigError``."""
+    return _coerced(value, hint, _key(path), _plain(default, path))
+
+
+def _coerced(value: Any, hint: Any, key: str, default: Any) -> Any:
     try:
         return _as(value, hint)
     except _Mismatch:
-        raise _type_error(path, value, hint, default) from None
+        raise _named_type_error(key, value, hint, default) from None
 
 
 class _Mismatch(Exception):
@@ -376,12 +376,12 @@ def _as(value: Any, hint: Any) -> Any:
 
 
 def _type_error(path: str, value: Any, hint: Any, default: Any) -> RunConfigError:
-    return RunConfigError(_type_message(_key(path), value, hint, _plain(default, path)))
+    return _named_type_error(_key(path), value, hint, _plain(default, path))
 
 
-def _type_message(key: str, value: Any, hint: Any, default: Any) -> str:
+def _named_type_error(key: str, value: Any, hint: Any, default: Any) -> RunConfigError:
     like = f" like the default {default!r}" if default is not None else " (the default is null)"
-    return f"{key}={value!r} has type {type(value).__name__}; expected {_describe(hint)}{like}"
+    return RunConfigError(f"{key}={value!r} has type {type(value).__name__}; expected {_describe(hint)}{like}")
 
 
 def _describe(hint: Any) -> str:
