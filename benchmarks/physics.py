@@ -135,7 +135,7 @@ def _gpu_memory_gb(device: str) -> float | None:
 
 
 def _default_size(shape: str) -> tuple[float, ...]:
-    from tac_loco.sim.objects import DEFAULT_SIZES
+    from tac_loco.sim.object_cfg import DEFAULT_SIZES
 
     if shape not in DEFAULT_SIZES:
         raise SystemExit(f"--object {shape!r} is not a known shape; allowed: {sorted(DEFAULT_SIZES)}")

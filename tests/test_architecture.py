@@ -1,8 +1,10 @@
 """The generic layers stay robot-agnostic: no module under sim/, managers/ or envs/ imports a robot module or names a
-robot's joints, and no magic joint index survives in code or docs."""
+robot's joints, and no magic joint index survives in code or docs. Configs stay plain data that load no simulator."""
 
 import ast
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -50,3 +52,19 @@ def test_no_magic_joint_indices_in_code_or_docs():
     files = [*code, *ROOT.glob("docs/*.md"), ROOT / "README.md", ROOT / "train.py"]
     hits = [f"{path.relative_to(ROOT)}: {p}" for path in files for p in patterns if re.search(p, path.read_text())]
     assert hits == []
+
+
+SIMULATOR_MODULES = ("newton", "mujoco", "mujoco_warp", "tac_loco.sim.simulation", "tac_loco.tactile.sensor")
+
+
+def test_task_configs_build_without_loading_the_simulator():
+    """Every task's env and learner config, registered for Hydra as train.py does, builds without importing Newton or
+    MuJoCo Warp (seconds of kernel definitions), so that a bad override or ``--cfg job`` answers in seconds."""
+    code = (
+        "import sys; from pathlib import Path; from tac_loco.agent_cfg import register_agent_group; "
+        "from tac_loco.env_tree import register_env_group; register_env_group(Path('tasks/task')); "
+        f"register_agent_group(Path('tasks/task')); print([m for m in {SIMULATOR_MODULES!r} if m in sys.modules])"
+    )
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "[]"

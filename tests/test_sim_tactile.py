@@ -7,7 +7,7 @@ import torch
 from tac_loco.robots.entities import go2_wx250s_scene_cfg
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
 from tac_loco.sim import ObjectCfg, Simulation
-from tac_loco.sim.objects import DEFAULT_SIZES
+from tac_loco.sim.object_cfg import DEFAULT_SIZES
 from tac_loco.tactile import TactileSensorCfg
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)

@@ -9,7 +9,7 @@ import trimesh
 import warp as wp
 
 from tac_loco.robots.go2_wx250s import TAXEL_PITCH
-from tac_loco.sim.objects import strawberry_mesh
+from tac_loco.sim.object_cfg import strawberry_mesh
 from tac_loco.tactile import TactileSensor, TactileSensorCfg, compute_taxel_forces, planar_grid
 from tac_loco.tactile.kernels import MeshGrid, mesh_grid_sdf
 from tac_loco.tactile.sensor import build_mesh_grids

@@ -11,7 +11,7 @@ import dataclasses
 import pytest
 
 from tac_loco.robots.entities import TACTILE_SENSOR
-from tac_loco.sim.tactile_bridge import TactileArrayCfg
+from tac_loco.sim.sensor_cfg import TactileArrayCfg
 from tac_loco.tasks.tac_loco.env_cfg import TASK_IDS, tac_loco_env_cfg, variant_cfg
 
 VARIANTS = tuple(TASK_IDS)

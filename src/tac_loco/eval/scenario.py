@@ -54,7 +54,7 @@ class Scenario:
 
         def apply(cfg: ManagerBasedRlEnvCfg) -> None:
             if self.object is not None:
-                from tac_loco.sim.objects import DEFAULT_SIZES
+                from tac_loco.sim.object_cfg import DEFAULT_SIZES
 
                 shape = EVAL_OBJECTS[self.object]
                 cfg.scene.object = dataclasses.replace(cfg.scene.object, shape=shape, size=DEFAULT_SIZES[shape])

@@ -1,8 +1,8 @@
 """The robots as scene entities: ``ArticulationCfg`` and ``SceneCfg`` filled from the robot modules' numbers.
 
 This is where robot names meet the generic core: the actuator groups (``legs``, ``arm``, ``gripper``), the friction
-shape groups, the contact-force slots and the tactile sites. Imported lazily by the task configs, since it pulls in
-the simulation package.
+shape groups, the contact-force slots and the tactile sites. It imports config modules only, so a task config is
+built and checked without loading Newton.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ from __future__ import annotations
 from typing import Any
 
 from tac_loco.robots import go2, go2_wx250s
-from tac_loco.sim import ObjectCfg, SceneCfg
 from tac_loco.sim.entity import ActuatorGroupCfg, ArticulationCfg, MimicJointCfg
-from tac_loco.sim.sensors import ContactForceSensorCfg, ContactSlotCfg, SensorCfg
-from tac_loco.sim.tactile_bridge import TactileArrayCfg
-from tac_loco.tactile import TactileSensorCfg
+from tac_loco.sim.object_cfg import ObjectCfg
+from tac_loco.sim.scene_cfg import SceneCfg
+from tac_loco.sim.sensor_cfg import ContactForceSensorCfg, ContactSlotCfg, SensorCfg, TactileArrayCfg
+from tac_loco.tactile.sensor_cfg import TactileSensorCfg
 
 CONTACT_SENSOR = "contact_forces"
 """Name of the scene's contact-force sensor."""

@@ -1,4 +1,13 @@
-"""Newton simulation of a scene: a robot entity, an optional grasped object, sensors."""
+"""Newton simulation of a scene: a robot entity, an optional grasped object, sensors.
+
+The configs are imported here directly; the simulation and the sensors, which load Newton and MuJoCo Warp (seconds
+of kernel definitions), on first access, so building and checking a task config never pays for the simulator.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 import warp as wp
 
@@ -6,11 +15,32 @@ import warp as wp
 wp.config.log_level = wp.LOG_WARNING
 
 from tac_loco.sim.entity import ActuatorGroupCfg, ArticulationCfg, MimicJointCfg
-from tac_loco.sim.objects import OBJECT_SHAPES, ObjectCfg, strawberry_mesh
-from tac_loco.sim.scene import PhysicsCfg, SceneCfg
-from tac_loco.sim.sensors import ContactForceSensor, ContactForceSensorCfg, ContactSlotCfg, Sensor, SensorCfg
-from tac_loco.sim.simulation import SimData, Simulation
-from tac_loco.sim.tactile_bridge import TactileArrayCfg, TactileArraySensor
+from tac_loco.sim.object_cfg import OBJECT_SHAPES, ObjectCfg, strawberry_mesh
+from tac_loco.sim.scene_cfg import PhysicsCfg, SceneCfg
+from tac_loco.sim.sensor_cfg import ContactForceSensorCfg, ContactSlotCfg, SensorCfg, TactileArrayCfg
+
+if TYPE_CHECKING:
+    from tac_loco.sim.sensors import ContactForceSensor, Sensor
+    from tac_loco.sim.simulation import SimData, Simulation
+    from tac_loco.sim.tactile_bridge import TactileArraySensor
+
+_ON_FIRST_USE = {
+    "ContactForceSensor": "tac_loco.sim.sensors",
+    "Sensor": "tac_loco.sim.sensors",
+    "SimData": "tac_loco.sim.simulation",
+    "Simulation": "tac_loco.sim.simulation",
+    "TactileArraySensor": "tac_loco.sim.tactile_bridge",
+}
+"""The names whose modules load the simulator, and those modules."""
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _ON_FIRST_USE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_ON_FIRST_USE[name]), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "OBJECT_SHAPES",

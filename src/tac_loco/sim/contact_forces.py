@@ -13,9 +13,6 @@ import warp as wp
 from mujoco_warp._src.support import contact_force_fn
 from mujoco_warp._src.types import vec5
 
-GROUND, OBJECT = 0, 1
-"""Geom classes a slot can be measured against."""
-
 
 @wp.kernel
 def accumulate_contact_forces(

@@ -9,30 +9,17 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 import warp as wp
 
-from tac_loco.sim.contact_forces import GROUND, OBJECT, launch_contact_forces
+from tac_loco.sim.contact_forces import launch_contact_forces
+from tac_loco.sim.sensor_cfg import COUNTERPARTS, GROUND, OBJECT, ContactForceSensorCfg, SensorCfg
 
 if TYPE_CHECKING:
     from tac_loco.sim.simulation import Simulation
-
-
-@dataclass(kw_only=True)
-class SensorCfg(ABC):
-    """What every sensor config has: its update period."""
-
-    update_period: float | None = None
-    """Seconds between updates; None updates once per control step, after its last substep. A period must divide
-    the control step into whole numbers of physics substeps."""
-
-    @abstractmethod
-    def build(self, name: str, sim: Simulation) -> Sensor:
-        """The sensor of this config on a built simulation."""
 
 
 class Sensor(ABC):
@@ -72,37 +59,6 @@ def _substeps_per_update(name: str, period: float | None, physics_dt: float, dec
             "into whole sensor updates"
         )
     return substeps
-
-
-@dataclass(frozen=True)
-class ContactSlotCfg:
-    """One measured contact force: the summed force on a set of robot shapes from contacts with ``against``.
-
-    ``shapes`` None takes every robot shape that no other slot names and that is not on ``exclude_bodies`` (e.g.
-    the trunk and the arm, measured against the ground to detect a fall)."""
-
-    shapes: tuple[str, ...] | None = None
-    against: str = "ground"
-    exclude_bodies: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        if self.against not in COUNTERPARTS:
-            raise ValueError(f"contact slot against={self.against!r} is unknown; allowed: {sorted(COUNTERPARTS)}")
-
-
-COUNTERPARTS = {"ground": GROUND, "object": OBJECT}
-
-
-@dataclass(kw_only=True)
-class ContactForceSensorCfg(SensorCfg):
-    """Net contact force per slot (world frame, N) from MuJoCo Warp's solved contacts of the last substep."""
-
-    slots: dict[str, ContactSlotCfg]
-    groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    """Named runs of consecutive slots (e.g. ``feet``), read as one (N, k, 3) view with ``ContactForceSensor.group``."""
-
-    def build(self, name: str, sim: Simulation) -> ContactForceSensor:
-        return ContactForceSensor(name, self, sim)
 
 
 class ContactForceSensor(Sensor):

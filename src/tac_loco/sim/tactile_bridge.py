@@ -6,14 +6,13 @@ in ``_frame_velocity``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import newton
 import torch
 import warp as wp
 
-from tac_loco.sim.objects import ObjectCfg, strawberry_mesh
-from tac_loco.sim.sensors import Sensor, SensorCfg
+from tac_loco.sim.object_cfg import ObjectCfg, strawberry_mesh
+from tac_loco.sim.sensor_cfg import TactileArrayCfg
+from tac_loco.sim.sensors import Sensor
 from tac_loco.tactile import NUM_FINGERS, TactileSensor, TactileSensorCfg, shape_id
 
 
@@ -60,28 +59,6 @@ def pad_solref_stiffness(stiffness: torch.Tensor, cfg: TactileSensorCfg, nominal
     if nominal >= 0.0:
         raise ValueError(f"the pad's MJCF solref[0]={nominal} must be a direct-form stiffness (negative)")
     return nominal * stiffness / cfg.reference_stiffness
-
-
-@dataclass(kw_only=True)
-class TactileArrayCfg(SensorCfg):
-    """Two taxel arrays at the pad sites, reading the grasped object's SDF; ``tactile`` is the sensor model."""
-
-    tactile: TactileSensorCfg = field(default_factory=TactileSensorCfg)
-    sites: tuple[str, str]
-    """MJCF sites of the left and right pad faces (+z the face normal toward the object)."""
-    pad_shapes: tuple[str, str]
-    """The pads' collision shapes, whose MuJoCo contact stiffness follows the randomised pad stiffness."""
-
-    def __post_init__(self) -> None:
-        if self.update_period is None:
-            self.update_period = self.tactile.update_period
-        elif self.update_period != self.tactile.update_period:  # checked here too, so a config edit fails early
-            raise ValueError(
-                f"update_period={self.update_period} disagrees with tactile.update_period={self.tactile.update_period}"
-            )
-
-    def build(self, name: str, sim) -> TactileArraySensor:
-        return TactileArraySensor(name, self, sim)
 
 
 class TactileArraySensor(Sensor):

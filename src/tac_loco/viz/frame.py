@@ -18,7 +18,7 @@ import torch
 from PIL import Image, ImageDraw
 
 from tac_loco.robots.go2_wx250s import MJCF_PATH
-from tac_loco.sim.objects import ObjectCfg, strawberry_mesh
+from tac_loco.sim.object_cfg import ObjectCfg, strawberry_mesh
 from tac_loco.tactile import render_tactile_pair
 
 
