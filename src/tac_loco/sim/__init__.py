@@ -6,8 +6,7 @@ of kernel definitions), on first access, so building and checking a task config 
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import warp as wp
 
@@ -18,29 +17,23 @@ from tac_loco.sim.entity import ActuatorGroupCfg, ArticulationCfg, MimicJointCfg
 from tac_loco.sim.object_cfg import OBJECT_SHAPES, ObjectCfg, strawberry_mesh
 from tac_loco.sim.scene_cfg import PhysicsCfg, SceneCfg
 from tac_loco.sim.sensor_cfg import ContactForceSensorCfg, ContactSlotCfg, SensorCfg, TactileArrayCfg
+from tac_loco.utils.lazy import on_first_use
 
 if TYPE_CHECKING:
     from tac_loco.sim.sensors import ContactForceSensor, Sensor
     from tac_loco.sim.simulation import SimData, Simulation
     from tac_loco.sim.tactile_bridge import TactileArraySensor
 
-_ON_FIRST_USE = {
-    "ContactForceSensor": "tac_loco.sim.sensors",
-    "Sensor": "tac_loco.sim.sensors",
-    "SimData": "tac_loco.sim.simulation",
-    "Simulation": "tac_loco.sim.simulation",
-    "TactileArraySensor": "tac_loco.sim.tactile_bridge",
-}
-"""The names whose modules load the simulator, and those modules."""
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _ON_FIRST_USE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_ON_FIRST_USE[name]), name)
-    globals()[name] = value
-    return value
-
+__getattr__ = on_first_use(
+    __name__,
+    {
+        "ContactForceSensor": "tac_loco.sim.sensors",
+        "Sensor": "tac_loco.sim.sensors",
+        "SimData": "tac_loco.sim.simulation",
+        "Simulation": "tac_loco.sim.simulation",
+        "TactileArraySensor": "tac_loco.sim.tactile_bridge",
+    },
+)
 
 __all__ = [
     "OBJECT_SHAPES",

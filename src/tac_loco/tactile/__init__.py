@@ -6,27 +6,18 @@ config without loading the simulator.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from tac_loco.tactile.layout import TaxelLayout, fin_pad_mesh, flat_layout, flat_pad_mesh, planar_grid, project_grid
 from tac_loco.tactile.render import render_tactile_pair
 from tac_loco.tactile.sensor_cfg import TactileSensorCfg
+from tac_loco.utils.lazy import on_first_use
 
 if TYPE_CHECKING:
     from tac_loco.tactile.sensor import NUM_FINGERS, OBS_DIM, SHAPES, TactileSensor, compute_taxel_forces, shape_id
 
-_ON_FIRST_USE = ("NUM_FINGERS", "OBS_DIM", "SHAPES", "TactileSensor", "compute_taxel_forces", "shape_id")
-"""Names of ``tac_loco.tactile.sensor``, the module that loads the kernels."""
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _ON_FIRST_USE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module("tac_loco.tactile.sensor"), name)
-    globals()[name] = value
-    return value
-
+_SENSOR_NAMES = ("NUM_FINGERS", "OBS_DIM", "SHAPES", "TactileSensor", "compute_taxel_forces", "shape_id")
+__getattr__ = on_first_use(__name__, dict.fromkeys(_SENSOR_NAMES, "tac_loco.tactile.sensor"))
 
 __all__ = [
     "NUM_FINGERS",

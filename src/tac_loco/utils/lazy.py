@@ -1,0 +1,22 @@
+"""Names of a package that import their module on first access (PEP 562), for modules that are slow to import."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Callable
+from typing import Any
+
+
+def on_first_use(package: str, modules: dict[str, str]) -> Callable[[str], Any]:
+    """The module-level ``__getattr__`` of ``package``: ``name`` comes from ``modules[name]``, imported when first
+    asked for and then kept in the package, so later lookups are plain attribute reads."""
+
+    def __getattr__(name: str) -> Any:
+        if name not in modules:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        value = getattr(importlib.import_module(modules[name]), name)
+        setattr(sys.modules[package], name, value)
+        return value
+
+    return __getattr__
