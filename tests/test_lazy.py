@@ -23,7 +23,8 @@ def test_a_lazy_name_is_the_modules_object_and_is_kept_in_the_package():
 
 
 @pytest.mark.parametrize("package", [tac_loco.sim, tac_loco.tactile], ids=lambda package: package.__name__)
-def test_every_exported_name_resolves(package):
+def test_every_exported_name_is_listed_and_resolves(package):
+    assert set(package.__all__) <= set(dir(package))
     assert all(getattr(package, name) is not None for name in package.__all__)
 
 
@@ -37,7 +38,8 @@ def test_an_unknown_name_raises_attribute_error_naming_it():
 def test_a_name_is_fetched_from_its_module_and_set_on_the_package(monkeypatch):
     package = types.ModuleType("fake_package")
     monkeypatch.setitem(sys.modules, "fake_package", package)
-    package_getattr = on_first_use("fake_package", {"sqrt": "math"})
+    package_getattr, package_dir = on_first_use("fake_package", {"sqrt": "math"})
+    assert "sqrt" in package_dir() and "sqrt" not in vars(package)
     assert package_getattr("sqrt") is math.sqrt and package.sqrt is math.sqrt
     with pytest.raises(AttributeError, match="'fake_package' has no attribute 'cbrt'"):
         package_getattr("cbrt")

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from tac_loco.sim.simulation import SimData, Simulation
     from tac_loco.sim.tactile_bridge import TactileArraySensor
 
-__getattr__ = on_first_use(
+__getattr__, __dir__ = on_first_use(
     __name__,
     {
         "ContactForceSensor": "tac_loco.sim.sensors",

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from tac_loco.tactile.sensor import NUM_FINGERS, OBS_DIM, SHAPES, TactileSensor, compute_taxel_forces, shape_id
 
 _SENSOR_NAMES = ("NUM_FINGERS", "OBS_DIM", "SHAPES", "TactileSensor", "compute_taxel_forces", "shape_id")
-__getattr__ = on_first_use(__name__, dict.fromkeys(_SENSOR_NAMES, "tac_loco.tactile.sensor"))
+__getattr__, __dir__ = on_first_use(__name__, dict.fromkeys(_SENSOR_NAMES, "tac_loco.tactile.sensor"))
 
 __all__ = [
     "NUM_FINGERS",

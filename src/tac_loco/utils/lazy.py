@@ -8,9 +8,10 @@ from collections.abc import Callable
 from typing import Any
 
 
-def on_first_use(package: str, modules: dict[str, str]) -> Callable[[str], Any]:
-    """The module-level ``__getattr__`` of ``package``: ``name`` comes from ``modules[name]``, imported when first
-    asked for and then kept in the package, so later lookups are plain attribute reads."""
+def on_first_use(package: str, modules: dict[str, str]) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
+    """The module-level ``__getattr__`` and ``__dir__`` of ``package``: ``name`` comes from ``modules[name]``, imported
+    when first asked for and then kept in the package, so later lookups are plain attribute reads; ``dir()`` (and so
+    tab completion) lists the names before they are loaded."""
 
     def __getattr__(name: str) -> Any:
         if name not in modules:
@@ -19,4 +20,7 @@ def on_first_use(package: str, modules: dict[str, str]) -> Callable[[str], Any]:
         setattr(sys.modules[package], name, value)
         return value
 
-    return __getattr__
+    def __dir__() -> list[str]:
+        return sorted(set(vars(sys.modules[package])) | set(modules))
+
+    return __getattr__, __dir__
