@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import os
 import random
 import tarfile
 from pathlib import Path
@@ -128,6 +129,18 @@ def test_precompile_packs_only_the_cuda_artifacts_in_parts(tmp_path, monkeypatch
         names = sorted(archive.getnames())
     module = "1.19.0/wp_mod_abc1234/wp_mod_abc1234"
     assert names == ["1.19.0/lto/f00.lto", f"{module}.meta", f"{module}.sm90.cubin"]
+
+
+def test_precompile_puts_another_source_tree_first_and_names_a_tree_without_the_package(tmp_path, monkeypatch):
+    precompile = load("precompile_cuda")
+    (tmp_path / "before" / "tac_loco").mkdir(parents=True)
+    monkeypatch.setenv("PYTHONPATH", "/elsewhere")
+    env = precompile.compile_env(tmp_path / "cache", tmp_path / "before")
+    assert env["PYTHONPATH"].split(os.pathsep) == [str(tmp_path / "before"), "/elsewhere"]
+    assert env["WARP_CACHE_PATH"] == str(tmp_path / "cache")
+    assert precompile.compile_env(tmp_path / "cache", None)["PYTHONPATH"] == "/elsewhere"
+    with pytest.raises(SystemExit, match="--src .*empty holds no tac_loco package"):
+        precompile.compile_env(tmp_path / "cache", tmp_path / "empty")
 
 
 def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
