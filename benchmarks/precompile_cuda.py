@@ -42,20 +42,25 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--steps", type=int, default=3)
     parser.add_argument("--pack", type=Path, help="write the CUDA artifacts to PACK.part.aa, .ab, ...")
     args = parser.parse_args(argv)
+    env = compile_env(args.cache_dir, args.src)  # checks --src before any compile
     start = time.perf_counter()
     compiled: dict[str, int] = {}
     for task_id in args.task:
         # each task in its own process: the modules a CPU run loads are those of one model
         sizes = [str(args.arch), str(args.num_envs), str(args.steps)]
         command = [sys.executable, __file__, "--compile-one", task_id, *sizes]
-        result = subprocess.run(command, env=compile_env(args.cache_dir, args.src), capture_output=True, text=True)
+        result = subprocess.run(command, env=env, capture_output=True, text=True)
         sys.stderr.write(result.stderr)
         if result.returncode != 0:
             raise SystemExit(f"error: compiling {task_id} failed (exit {result.returncode}); its output is above")
         loaded = json.loads(result.stdout.strip().splitlines()[-1])
         compiled[task_id] = loaded["modules"]
-    summary: dict = {"arch": args.arch, "modules": compiled, "compile_s": round(time.perf_counter() - start, 1)}
-    summary["tac_loco"] = loaded["tac_loco"]  # the source tree that was compiled
+    summary: dict = {
+        "arch": args.arch,
+        "modules": compiled,
+        "compile_s": round(time.perf_counter() - start, 1),
+        "tac_loco": loaded["tac_loco"],  # the package that was compiled: the same for every task
+    }
     if args.pack is not None:
         summary["parts"] = [str(path) for path in pack(args.cache_dir, args.pack)]
     print(json.dumps(summary))
