@@ -4,6 +4,7 @@ import importlib.util
 import json
 import os
 import random
+import subprocess
 import tarfile
 from pathlib import Path
 
@@ -76,9 +77,6 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
 
 
 def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
-    import os
-    import subprocess
-
     import numpy as np
     import torch
 
@@ -144,9 +142,6 @@ def test_precompile_puts_another_source_tree_first_and_names_a_tree_without_the_
 
 
 def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
-    import os
-    import subprocess
-
     import torch
 
     files_at, repo = tmp_path / "files", tmp_path / "repo"

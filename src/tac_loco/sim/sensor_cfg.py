@@ -19,6 +19,8 @@ if TYPE_CHECKING:
 
 GROUND, OBJECT = 0, 1
 """Geom classes a contact slot can be measured against."""
+COUNTERPARTS = {"ground": GROUND, "object": OBJECT}
+"""``ContactSlotCfg.against`` names and their geom classes."""
 
 
 @dataclass(kw_only=True)
@@ -48,9 +50,6 @@ class ContactSlotCfg:
     def __post_init__(self) -> None:
         if self.against not in COUNTERPARTS:
             raise ValueError(f"contact slot against={self.against!r} is unknown; allowed: {sorted(COUNTERPARTS)}")
-
-
-COUNTERPARTS = {"ground": GROUND, "object": OBJECT}
 
 
 @dataclass(kw_only=True)
