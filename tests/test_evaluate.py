@@ -16,7 +16,7 @@ from tac_loco.eval import compare
 from tac_loco.eval.evaluation import evaluate
 from tac_loco.eval.metrics import DISTRIBUTION_KEYS, distribution, retention_curve
 from tac_loco.eval.plots import PLOT_FILES
-from tac_loco.eval.rollout import TRACKING_KEYS, TrackingProbe, round_sizes, run_episodes
+from tac_loco.eval.rollout import TRACKING_KEYS, PullProbe, TrackingProbe, round_sizes, run_episodes
 from tac_loco.launch import make_task_env
 from tac_loco.policies import PolicyError
 from tac_loco.run_checks import RunConfigError
@@ -136,7 +136,24 @@ def test_tracking_errors_match_the_command_terms_episode_means():
     torch.testing.assert_close(measured, torch.tensor(logged.values))
 
 
-def test_retention_curve_ends_at_the_success_rate():
+def test_pull_probe_records_each_episodes_peak_pull_and_its_snap():
+    env = make_task_env("TacLoco-Go2-WX250s-Tactile-v0", 2, "cpu", seed=0)
+    pull = env.event_manager.get_term("object_pull")
+    pull.stiffness[:] = torch.tensor([0.0, 18.0])
+    pull.damping[:] = 0.0
+    pull.threshold[:] = torch.tensor([100.0, 0.5])  # the arm's move to its default pose stretches env 1's spring
+    probe, pending = PullProbe(env), torch.ones(2, dtype=torch.bool)
+    probe.start_round(0, pending)
+    for _ in range(30):
+        _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+        probe.after_step(pending, dones)
+    probe.end_round(2)
+    result = probe.collect()
+    assert result["peak_pull_force_n"][0] == 0.0 and result["pull_released"][0] == 0.0
+    assert result["peak_pull_force_n"][1] > 0.0 and result["pull_released"][1] == 1.0
+
+
+def test_retention_curve_ends_at_the_held_rate():
     curve = retention_curve(torch.tensor([0.25, 0.5, 1.0, 1.0]), torch.tensor([0.0, 0.0, 1.0, 0.0]), bins=4)
     assert curve["progress"] == [0.0, 0.25, 0.5, 0.75, 1.0]
     # lost at 0.25: still holding at 0.25; the failure at progress 1.0 (lost on the last step) is not holding at 1
@@ -180,7 +197,10 @@ def test_summary_holds_every_figure_with_exact_counts(evaluation):
     assert summary["mean_grasp_force_n"] == summary["distributions"]["grasp_force_n"]["mean"]
     holding = summary["retention"]["fraction_holding"]
     assert holding[0] == 1.0 and all(b <= a for a, b in itertools.pairwise(holding))
-    assert holding[-1] == pytest.approx(summary["success_rate"])
+    assert holding[-1] == pytest.approx(summary["held_rate"])
+    per_episode = summary["per_episode"]
+    assert all(s <= h for s, h in zip(per_episode["success"], per_episode["held"], strict=True))
+    assert summary["pull_released_rate"] == pytest.approx(sum(per_episode["pull_released"]) / EPISODES)
     assert any(summary["terminations"][name] > 0 for name in ("trajectory_complete", "time_out", "object_lost"))
     assert [trace["env"] for trace in summary["traces"]] == [0, 1]
     for trace in summary["traces"]:

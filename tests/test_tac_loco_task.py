@@ -8,6 +8,7 @@ import torch
 import tac_loco.tasks  # noqa: F401  (registers the ids)
 from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.tasks.tac_loco import TASK_IDS, TacLocoTaskCfg, tac_loco_env_cfg
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
 from tac_loco.utils.math import quat_apply
 
 
@@ -64,12 +65,33 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
             break
     lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]
     for log in lost_early:  # out within a fraction of a second, then the 2 s grace period
-        assert log["Episode_Termination/object_lost"] > 0.0 and log["Metrics/object_lost/success"] < 1.0
+        assert log["Episode_Termination/object_lost"] > 0.0 and log["Metrics/object_lost/held"] < 1.0
+        assert log["Metrics/object_lost/success"] < 1.0
     for log in held:
         assert log["Episode_Termination/trajectory_complete"] > 0.0
-        assert log["Metrics/object_lost/success"] == pytest.approx(1.0)
+        assert log["Metrics/object_lost/held"] == pytest.approx(1.0)
         assert 0.5 < log["Metrics/object_lost/mean_grasp_force"] < 20.0
         assert 0.015 < log["Metrics/object_lost/mean_gripper_width"] < 0.030
+
+
+def test_success_needs_the_ee_at_its_target_as_well_as_the_object_held():
+    """The paper's success is completing the target EE motion without losing the grasp: zero actions (the arm's
+    default pose) with the object held succeed only where the target is where that pose puts the EE."""
+    torch.manual_seed(0)
+    task = TacLocoTaskCfg(num_envs=2, trajectory_duration=(1.0, 1.0), pull_stiffness=(0.0, 0.0))
+    env = ManagerBasedRlEnv(tac_loco_env_cfg(task))
+    env.get_observations()
+    for _ in range(30):  # the arm moves from its randomised reset configuration to the default pose
+        _, _, dones, extras = env.step(torch.zeros(2, env.num_actions))
+    trajectory = env.command_manager.get_term("ee_position")
+    trajectory.target[:] = ee_position_b(env) + torch.tensor([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])
+    while not bool(dones.any()) and int(env.episode_length_buf[0]) < 60:
+        _, _, dones, extras = env.step(torch.zeros(2, env.num_actions))
+    assert dones.tolist() == [True, True] and extras["log"]["Episode_Termination/trajectory_complete"] == 1.0
+    last = env.termination_manager.get_term("object_lost").last_episode
+    assert last["held"].tolist() == [1.0, 1.0] and last["success"].tolist() == [1.0, 0.0]
+    assert last["final_ee_error"][0] < task.success_reach_tolerance < 0.25 < last["final_ee_error"][1]
+    assert float(extras["log"]["Metrics/object_lost/success"]) == pytest.approx(0.5)
 
 
 def test_commands_are_sampled_inside_the_paper_ranges():

@@ -6,7 +6,7 @@ import pytest
 from PIL import Image
 from torch.utils.tensorboard import SummaryWriter
 
-from tac_loco.viz.training_curve import REWARD_TAG, SUCCESS_TAG, plot_training_curve, read_scalars
+from tac_loco.viz.training_curve import HELD_TAG, REWARD_TAG, SUCCESS_TAG, plot_training_curve, read_scalars
 
 
 def write_segment(run_dir, iterations, success, tags=(SUCCESS_TAG, REWARD_TAG)):
@@ -44,7 +44,17 @@ def test_a_resumed_segment_without_finished_episodes_adds_nothing(tmp_path):
 
 def test_a_short_run_that_logged_no_episode_still_plots(tmp_path):
     write_segment(tmp_path, range(2), success=0.0, tags=("Loss/learning_rate",))
-    series, _ = read_scalars(tmp_path, (SUCCESS_TAG, REWARD_TAG))
-    assert series == {SUCCESS_TAG: {}, REWARD_TAG: {}}
+    series, _ = read_scalars(tmp_path, (SUCCESS_TAG, HELD_TAG, REWARD_TAG))
+    assert series == {SUCCESS_TAG: {}, HELD_TAG: {}, REWARD_TAG: {}}
     plot_training_curve(tmp_path, tmp_path / "curve.png")
     assert Image.open(tmp_path / "curve.png").size[0] > 400
+
+
+def test_the_held_rate_is_drawn_beside_success_where_the_run_logs_it(tmp_path):
+    plain, with_held = tmp_path / "plain", tmp_path / "with_held"
+    write_segment(plain, range(4), success=0.25)
+    write_segment(with_held, range(4), success=0.25, tags=(SUCCESS_TAG, HELD_TAG, REWARD_TAG))
+    series, _ = read_scalars(with_held, (SUCCESS_TAG, HELD_TAG))
+    assert sorted(series[HELD_TAG]) == [0, 1, 2, 3]
+    images = [Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (plain, with_held)]
+    assert images[0].size == images[1].size and images[0].tobytes() != images[1].tobytes()

@@ -29,6 +29,7 @@ PAPER = {
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
 COLUMNS = (
     ("success_rate", "success", lambda value: f"{100 * value:.1f} %"),
+    ("held_rate", "held to the end", lambda value: f"{100 * value:.1f} %"),
     ("mean_grasp_force_n", "grasp force (N)", lambda value: f"{value:.2f}"),
     ("mean_gripper_width_mm", "width (mm)", lambda value: f"{value:.2f}"),
 )
@@ -59,7 +60,8 @@ def paper_numbers(summary: dict[str, Any]) -> dict[str, float]:
 
 
 def markdown_table(summaries: list[dict[str, Any]]) -> str:
-    """One row per summary: variant, episodes, then each of success, force, width as ours | paper."""
+    """One row per summary: variant, episodes, then each of success, held, force, width as ours | paper (a summary
+    from before a column existed shows it as missing)."""
     header = ["variant", "episodes"]
     for _, title, _ in COLUMNS:
         header += [f"{title}, ours", f"{title}, paper"]
@@ -68,7 +70,7 @@ def markdown_table(summaries: list[dict[str, Any]]) -> str:
         paper = paper_numbers(summary)
         cells = [label(summary), str(summary["episodes"])]
         for key, _, fmt in COLUMNS:
-            ours = summary[key]
+            ours = summary.get(key)
             cells += [fmt(ours) if ours is not None else MISSING, fmt(paper[key]) if key in paper else MISSING]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -17,7 +17,14 @@ from omegaconf import DictConfig
 from tac_loco.env_tree import env_cfg_transform
 from tac_loco.eval.metrics import headline, summarize
 from tac_loco.eval.plots import plot_retention, write_plots
-from tac_loco.eval.rollout import GraspProbe, TraceProbe, TrackingProbe, check_evaluable, run_episodes
+from tac_loco.eval.rollout import (
+    GraspProbe,
+    PullProbe,
+    TraceProbe,
+    TrackingProbe,
+    check_evaluable,
+    run_episodes,
+)
 from tac_loco.eval.scenario import CfgTransform, Scenario, chain
 from tac_loco.launch import make_task_env, resolve_device
 from tac_loco.policies import check_policy, make_policy
@@ -69,12 +76,14 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=transform)
     monitor = check_evaluable(env, cfg.task.id)
     policy = make_policy("eval.policy", policy_name, env)
-    grasp, tracking, traces = GraspProbe(env, monitor), TrackingProbe(env), TraceProbe(env, traced)
-    run_episodes(env, policy, episodes, [grasp, tracking, traces])
+    grasp, tracking, pull = GraspProbe(env, monitor), TrackingProbe(env), PullProbe(env)
+    traces = TraceProbe(env, traced)
+    run_episodes(env, policy, episodes, [grasp, tracking, pull, traces])
 
     per_episode = grasp.collect()
     ended_by = per_episode.pop("ended_by")
     per_episode.update(tracking.collect())
+    per_episode.update(pull.collect())
     header = {
         "task": cfg.task.name,
         "task_id": cfg.task.id,

@@ -1,5 +1,6 @@
 """The evaluation's numbers from per-episode values: success, the retention curve, the distributions of the
-tracking errors, grasp force and width, and the JSON summary that holds them (keys documented in docs/results.md).
+tracking errors, the final EE error, the peak pull, grasp force and width, and the JSON summary that holds them (keys
+documented in docs/results.md).
 """
 
 from __future__ import annotations
@@ -16,20 +17,22 @@ RETENTION_BINS = 100
 """The retention curve is sampled at progress 0, 0.01, ..., 1."""
 HISTOGRAM_BINS = 30
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
-DISTRIBUTION_KEYS = (*TRACKING_KEYS, "grasp_force_n", "gripper_width_mm")
-"""Per-episode quantities summarised as distributions (the paper's tracking-error figure, the ablation table)."""
+DISTRIBUTION_KEYS = (*TRACKING_KEYS, "final_ee_error_m", "peak_pull_force_n", "grasp_force_n", "gripper_width_mm")
+"""Per-episode quantities summarised as distributions (the paper's tracking-error figure, the ablation table, and
+the two that tell whether the policy did the task's motion and met its force)."""
 
 
 def retention_curve(
-    progress_at_failure: torch.Tensor, success: torch.Tensor, bins: int = RETENTION_BINS
+    progress_at_failure: torch.Tensor, held: torch.Tensor, bins: int = RETENTION_BINS
 ) -> dict[str, list[float]]:
     """Fraction of episodes still holding the object at each trajectory progress level (the paper's retention
-    figure). A failed episode holds up to and including its progress at failure (the object's loss, or the end of
-    an episode that ended otherwise); a successful one holds throughout, so the curve ends at the success rate."""
+    figure). An episode that was not held to the end holds up to and including its progress at failure (the
+    object's loss, or the end of an episode that ended otherwise); a held one holds throughout, so the curve ends at
+    the held rate (the success rate where every held episode also reached its EE target)."""
     levels = torch.linspace(0.0, 1.0, bins + 1, dtype=torch.float64)
-    succeeded = success.bool().unsqueeze(0)
+    held_to_end = held.bool().unsqueeze(0)
     holds_before_end = (progress_at_failure.double().unsqueeze(0) >= levels.unsqueeze(1)) & (levels < 1.0).unsqueeze(1)
-    holding = (succeeded | holds_before_end).double().mean(dim=1)
+    holding = (held_to_end | holds_before_end).double().mean(dim=1)
     return {"progress": levels.tolist(), "fraction_holding": holding.tolist()}
 
 
@@ -66,7 +69,8 @@ def summarize(
 ) -> dict[str, Any]:
     """The JSON summary: ``header`` (task, policy, scenario, ...) then the headline numbers and the figures' data.
 
-    ``per_episode`` maps ``success``, ``progress_at_failure`` and ``DISTRIBUTION_KEYS`` to (episodes,) tensors;
+    ``per_episode`` maps ``success``, ``held``, ``pull_released``, ``progress_at_failure`` and ``DISTRIBUTION_KEYS``
+    to (episodes,) tensors;
     ``ended_by`` (episodes, terms) flags the terminations that fired on each episode's last step; ``traces`` holds
     ``TraceProbe.traces`` (tensors become JSON lists).
     """
@@ -76,12 +80,14 @@ def summarize(
         **header,
         "episodes": int(success.numel()),
         "success_rate": float(success.double().mean()),
+        "held_rate": float(per_episode["held"].double().mean()),
+        "pull_released_rate": float(per_episode["pull_released"].double().mean()),
         "mean_grasp_force_n": distributions["grasp_force_n"].get("mean"),
         "mean_gripper_width_mm": distributions["gripper_width_mm"].get("mean"),
         "terminations": {
             name: float(ended_by[:, column].double().mean()) for column, name in enumerate(termination_names)
         },
-        "retention": retention_curve(per_episode["progress_at_failure"], success),
+        "retention": retention_curve(per_episode["progress_at_failure"], per_episode["held"]),
         "distributions": distributions,
         "traces": [
             {key: json_values(value) if isinstance(value, torch.Tensor) else value for key, value in trace.items()}

@@ -50,11 +50,17 @@ def plot_retention(summaries: list[dict[str, Any]], path: str | Path) -> Path:
             retention["progress"],
             retention["fraction_holding"],
             drawstyle="steps-post",
-            label=f"{label(summary)}: {100 * summary['success_rate']:.1f} % of {summary['episodes']}",
+            label=f"{label(summary)}: {_rates(summary)} of {summary['episodes']}",
         )
     axis.set(xlabel="trajectory progress", ylabel="fraction of rollouts grasping", xlim=(0, 1), ylim=(0, 1.02))
     axis.legend(fontsize="small", loc="lower left")
     return _save(figure, path)
+
+
+def _rates(summary: dict[str, Any]) -> str:
+    """Success, and held where the summary has it (the curve ends at the held rate)."""
+    rates = f"success {100 * summary['success_rate']:.1f} %"
+    return rates + (f", held {100 * summary['held_rate']:.1f} %" if "held_rate" in summary else "")
 
 
 def plot_tracking_errors(summary: dict[str, Any], path: str | Path) -> Path:

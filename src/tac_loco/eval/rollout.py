@@ -34,11 +34,15 @@ VELOCITY_COMMAND = "base_velocity"
 EE_COMMAND = "ee_position"
 GRASP_KEYS = {
     "success": ("success", 1.0),
+    "held": ("held", 1.0),
+    "final_ee_error_m": ("final_ee_error", 1.0),
     "progress_at_failure": ("progress_at_failure", 1.0),
     "grasp_force_n": ("mean_grasp_force", 1.0),
     "gripper_width_mm": ("mean_gripper_width", 1000.0),
 }
 """Per-episode keys of the summary and the ``GraspMonitor.last_episode`` entry (and unit scale) each reads."""
+PULL_KEYS = ("peak_pull_force_n", "pull_released")
+"""Per-episode pull keys of the summary (``PullProbe``): peak |F_ext| (N) and 1 where the pull snapped."""
 TRACKING_KEYS = ("lin_vel_error_mps", "yaw_rate_error_radps", "ee_position_error_m")
 """Per-episode mean tracking errors: |v_x - v_x*| (m/s), |omega_z - omega_z*| (rad/s), ||p_ee - p_ee*|| (m)."""
 
@@ -112,8 +116,8 @@ def run_episodes(
 
 
 class GraspProbe:
-    """Success, progress at failure, mean grasp force and width (``GraspMonitor.last_episode``) and which
-    terminations ended each counted episode (``TerminationManager.term_dones`` of its last step)."""
+    """Success, held, final EE error, progress at failure, mean grasp force and width (``GraspMonitor.last_episode``)
+    and which terminations ended each counted episode (``TerminationManager.term_dones`` of its last step)."""
 
     def __init__(self, env: ManagerBasedRlEnv, monitor: GraspMonitor) -> None:
         self._env, self._monitor = env, monitor
@@ -182,6 +186,41 @@ class TrackingProbe:
     def collect(self) -> dict[str, torch.Tensor]:
         errors = torch.cat(self.results)
         return {key: errors[:, column] for column, key in enumerate(TRACKING_KEYS)}
+
+
+class PullProbe:
+    """Per counted episode, the peak magnitude of the external pull (N) and whether it snapped (passed its
+    threshold): a policy that never stretches the spring never meets the force the task is about.
+
+    Like ``TrackingProbe`` it leaves out the step that ends an episode (the env has already reset the pull).
+    """
+
+    def __init__(self, env: ManagerBasedRlEnv) -> None:
+        pull = _event_instance(env, ObjectPullForce)
+        if pull is None:
+            raise ValueError("the evaluation needs the task's ObjectPullForce event term; this task has none")
+        self._pull = pull
+        n = env.num_envs
+        self._peak = torch.zeros(n, device=env.device)
+        self._released = torch.zeros(n, dtype=torch.bool, device=env.device)
+        self.results: dict[str, list[torch.Tensor]] = {key: [] for key in PULL_KEYS}
+
+    def start_round(self, round_index: int, counted: torch.Tensor) -> None:
+        self._peak.zero_()
+        self._released.zero_()
+
+    def after_step(self, pending: torch.Tensor, dones: torch.Tensor) -> None:
+        active = pending & ~dones
+        force = self._pull.force.norm(dim=1)
+        self._peak = torch.where(active, torch.maximum(self._peak, force), self._peak)
+        self._released |= active & self._pull.released
+
+    def end_round(self, size: int) -> None:
+        self.results["peak_pull_force_n"].append(self._peak[:size].cpu())
+        self.results["pull_released"].append(self._released[:size].float().cpu())
+
+    def collect(self) -> dict[str, torch.Tensor]:
+        return {key: torch.cat(values) for key, values in self.results.items()}
 
 
 class TraceProbe:

@@ -1,4 +1,5 @@
-"""Training curve of a run: success rate and mean episode reward against the learning iteration, as a PNG.
+"""Training curve of a run: success rate (and, where logged, the held-to-the-end rate) and mean episode reward
+against the learning iteration, as a PNG.
 
     python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
 
@@ -23,6 +24,8 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 from tac_loco.utils.atomic import atomic_path
 
 SUCCESS_TAG = "Metrics/object_lost/success"
+HELD_TAG = "Metrics/object_lost/held"
+"""Held to the trajectory's end wherever the EE ended: what ``SUCCESS_TAG`` meant in runs before 2026-12-21."""
 REWARD_TAG = "Train/mean_reward"
 
 
@@ -57,13 +60,17 @@ def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[i
 
 
 def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> Path:
-    """Draw the run's success rate and mean reward; returns ``out``."""
-    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, REWARD_TAG))
+    """Draw the run's success rate (with the held rate where the run logs it) and mean reward; returns ``out``."""
+    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, HELD_TAG, REWARD_TAG))
     figure, (success_axis, reward_axis) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
+    if series[HELD_TAG]:
+        steps = sorted(series[HELD_TAG])
+        success_axis.plot(steps, [series[HELD_TAG][step] for step in steps], linewidth=1.0, color="0.55",
+                          label="held to the end")
     panels = ((success_axis, SUCCESS_TAG, "success rate"), (reward_axis, REWARD_TAG, "mean episode reward"))
     for axis, tag, label in panels:
         steps = sorted(series[tag])
-        axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2)
+        axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2, label=label)
         if not steps:
             axis.text(0.5, 0.5, f"{tag} not logged yet (no episode has finished)", ha="center", va="center",
                       transform=axis.transAxes, color="0.4")
@@ -72,6 +79,8 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
     success_axis.set_ylim(0.0, 1.0)
+    if series[HELD_TAG]:
+        success_axis.legend(fontsize="small", loc="lower right")
     reward_axis.set_xlabel("learning iteration")
     figure.suptitle(title or run_dir.name)
     figure.tight_layout()

@@ -86,6 +86,9 @@ class TacLocoTaskCfg:
     object_loss_distance: float = 0.05
     """Object-EE distance (m) past which the object has left the gripper: beyond the pads' 33 mm half-length."""
     object_loss_grace_s: float = 2.0
+    success_reach_tolerance: float = 0.05
+    """EE-target distance (m) on the last step within which a held episode counts as a success. Our choice: the
+    paper's success is "completing the target EE motion without losing the grasp", with no tolerance given."""
     episode_length_s: float = 8.5
     """A cap just past the longest trajectory (8 s); episodes normally end when the trajectory completes."""
 
@@ -138,7 +141,11 @@ def tac_loco_env_cfg(task: TacLocoTaskCfg | None = None) -> ManagerBasedRlEnvCfg
             ),
             "object_lost": TerminationTermCfg(
                 func=terminations.GraspMonitor,
-                params={"loss_distance": task.object_loss_distance, "grace_period_s": task.object_loss_grace_s},
+                params={
+                    "loss_distance": task.object_loss_distance,
+                    "grace_period_s": task.object_loss_grace_s,
+                    "reach_tolerance": task.success_reach_tolerance,
+                },
             ),
         },
         events=_events(task),

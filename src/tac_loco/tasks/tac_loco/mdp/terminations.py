@@ -1,8 +1,10 @@
 """TAC-LOCO terminations and the per-episode grasp metrics they own.
 
 ``GraspMonitor`` is a termination term (object loss: the episode ends a grace period after the object left the
-gripper) that also accumulates the episode metrics the paper reports: success (trajectory completed without losing
-the grasp), trajectory progress at the loss, mean grasp force and mean gripper width.
+gripper) that also accumulates the episode metrics the paper reports: success (the paper's "completing the target EE
+motion without losing the grasp": the trajectory ran to its end, the object was never lost and the EE ended within
+a tolerance of the target), trajectory progress at the loss, mean grasp force and mean gripper width; and two that
+tell the parts of success apart: held (ran to the end without losing the object) and the final EE error.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import torch
 
 from tac_loco.envs.mdp.observations import projected_gravity
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
 from tac_loco.utils.masked import assign_where, masked_mean
 from tac_loco.utils.math import frame_relative_position
 
@@ -21,7 +24,7 @@ if TYPE_CHECKING:
     from tac_loco.managers import TerminationTermCfg
 
 GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
-METRICS = ("success", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
+METRICS = ("success", "held", "final_ee_error", "progress_at_failure", "mean_grasp_force", "mean_gripper_width")
 """The per-episode grasp metrics, logged as ``Metrics/object_lost/<name>`` and kept per env in ``last_episode``."""
 
 
@@ -43,7 +46,8 @@ def robot_fallen(
 
 class GraspMonitor:
     """Object-loss termination plus grasp metrics; ``lost`` latches once the object is ``loss_distance`` from the
-    EE, and the env terminates ``grace_period_s`` later."""
+    EE, and the env terminates ``grace_period_s`` later. ``reach_tolerance`` (m) is how close to the trajectory's
+    target (body frame) the EE must be on the episode's last step for a held episode to count as a success."""
 
     def __init__(self, cfg: TerminationTermCfg, env: ManagerBasedRlEnv) -> None:
         n, device = env.num_envs, env.device
@@ -51,6 +55,9 @@ class GraspMonitor:
         self.lost = torch.zeros(n, dtype=torch.bool, device=device)
         self.time_since_loss = torch.zeros(n, device=device)
         self.progress_at_loss = torch.ones(n, device=device)
+        self.target_error = torch.zeros(n, device=device)
+        """(N,) distance (m) between the EE and the trajectory's final target after the latest step."""
+        self.reached = torch.zeros(n, dtype=torch.bool, device=device)
         self._force_sum = torch.zeros(n, device=device)
         self._width_sum = torch.zeros(n, device=device)
         self._steps = torch.zeros(n, device=device)
@@ -60,12 +67,20 @@ class GraspMonitor:
         buffer that a reset updates in place."""
 
     def __call__(
-        self, env: ManagerBasedRlEnv, loss_distance: float, grace_period_s: float, command_name: str = "ee_position"
+        self,
+        env: ManagerBasedRlEnv,
+        loss_distance: float,
+        grace_period_s: float,
+        reach_tolerance: float,
+        command_name: str = "ee_position",
     ) -> torch.Tensor:
         data = env.sim.data
         offset = frame_relative_position(data.body_pose[:, env.sim.ee_body], data.object_pose[:, :3])
         newly_lost = ~self.lost & (offset.norm(dim=1) > loss_distance)
-        progress = env.command_manager.get_term(command_name).progress
+        trajectory = env.command_manager.get_term(command_name)
+        progress = trajectory.progress
+        self.target_error.copy_((ee_position_b(env) - trajectory.target).norm(dim=1))
+        torch.le(self.target_error, reach_tolerance, out=self.reached)
         self.progress_at_loss = torch.where(newly_lost, progress, self.progress_at_loss)
         self.lost |= newly_lost
         self.time_since_loss = torch.where(self.lost, self.time_since_loss + env.step_dt, self.time_since_loss)
@@ -81,8 +96,11 @@ class GraspMonitor:
         envs it resets)."""
         progress = self.env.command_manager.get_term(command_name).progress
         steps = self._steps.clamp(min=1.0)
+        held = ~self.lost & (progress >= 1.0)
         return {
-            "success": (~self.lost & (progress >= 1.0)).float(),
+            "success": (held & self.reached).float(),
+            "held": held.float(),
+            "final_ee_error": self.target_error,
             "progress_at_failure": torch.where(self.lost, self.progress_at_loss, progress),
             "mean_grasp_force": self._force_sum / steps,
             "mean_gripper_width": self._width_sum / steps,
