@@ -1,14 +1,17 @@
-"""The robot description: joint order, MJCF validity in MuJoCo and Newton, and clear errors for bad inputs."""
+"""The robot description: joint order, MJCF validity in MuJoCo and Newton, the arm's reach over the EE command
+box, and clear errors for bad inputs."""
 
 import dataclasses
 
 import mujoco
+import numpy as np
 import pytest
 
 from tac_loco.robots import go2_wx250s
 from tac_loco.robots.entities import go2_wx250s_articulation, go2_wx250s_scene_cfg
 from tac_loco.sim import ObjectCfg
 from tac_loco.sim.scene import build_model, build_robot_builder
+from tac_loco.tasks.tac_loco import TacLocoTaskCfg
 
 
 def test_actuated_joint_order_is_legs_arm_gripper():
@@ -32,6 +35,43 @@ def test_mjcf_loads_in_plain_mujoco_with_mimic_finger():
     mujoco.mj_forward(model, data)
     for site in go2_wx250s.TACTILE_SITES:
         assert data.site(site).xpos is not None
+
+
+def arm_reach_error(model, data, target, start, iterations=150):
+    """Distance (m) left after damped-least-squares IK on the six arm joints (within their limits) from ``start``
+    to a target in the trunk frame, with the trunk at the origin and the legs at their reference pose."""
+    arm = [model.joint(name) for name in go2_wx250s.ARM_JOINTS]
+    qpos, dofs = [joint.qposadr[0] for joint in arm], [joint.dofadr[0] for joint in arm]
+    low, high = np.array([joint.range for joint in arm]).T
+    ee, jacobian, q = model.body(go2_wx250s.EE_BODY).id, np.zeros((3, model.nv)), start.copy()
+    for _ in range(iterations):
+        data.qpos[:] = model.qpos0
+        data.qpos[qpos] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        error = target - data.xpos[ee]
+        if np.linalg.norm(error) < 1e-4:
+            break
+        mujoco.mj_jacBody(model, data, jacobian, None, ee)
+        arm_jacobian = jacobian[:, dofs]
+        step = arm_jacobian.T @ np.linalg.solve(arm_jacobian @ arm_jacobian.T + 1e-4 * np.eye(3), error)
+        q = np.clip(q + np.clip(step, -0.2, 0.2), low, high)
+    return float(np.linalg.norm(error))
+
+
+def test_the_arm_alone_reaches_every_target_of_the_ee_command_box():
+    """The paper's EE command box (x, y, z in the trunk frame) lies inside the WidowX's reach from its mount with
+    the trunk still, so reaching a target (success asks for 5 cm) needs no help from the legs. Kinematics only:
+    collisions with the trunk and legs are not checked."""
+    model = mujoco.MjModel.from_xml_path(str(go2_wx250s.MJCF_PATH))
+    model.qpos0[:7] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]  # the trunk frame is the world frame
+    data, task, rng = mujoco.MjData(model), TacLocoTaskCfg(), np.random.default_rng(0)
+    box = np.array([task.ee_x, task.ee_y, task.ee_z])
+    corners = np.array(np.meshgrid(*box)).reshape(3, -1).T
+    targets = np.concatenate([corners, rng.uniform(box[:, 0], box[:, 1], size=(100, 3))])
+    starts = [np.zeros(6), *rng.uniform(-1.5, 1.5, size=(3, 6))]
+    for target in targets:
+        assert any(arm_reach_error(model, data, target, start) < 0.005 for start in starts), target
 
 
 def test_mjcf_loads_in_newton_with_19_policy_joints_and_a_driven_mimic_finger():
