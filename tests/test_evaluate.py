@@ -142,15 +142,17 @@ def test_pull_probe_records_each_episodes_peak_pull_and_its_snap():
     pull.stiffness[:] = torch.tensor([0.0, 18.0])
     pull.damping[:] = 0.0
     pull.threshold[:] = torch.tensor([100.0, 0.5])  # the arm's move to its default pose stretches env 1's spring
-    probe, pending = PullProbe(env), torch.ones(2, dtype=torch.bool)
-    probe.start_round(0, pending)
-    for _ in range(30):
-        _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
-        probe.after_step(pending, dones)
-    probe.end_round(2)
+    probe, pending = PullProbe(env, pull), torch.ones(2, dtype=torch.bool)
+    for round_index in range(2):  # in the second round env 1's pull has snapped: no force in either env
+        probe.start_round(round_index, pending)
+        for _ in range(30):
+            _, _, dones, _ = env.step(torch.zeros(2, env.num_actions))
+            probe.after_step(pending, dones)
+        probe.end_round(2)
     result = probe.collect()
     assert result["peak_pull_force_n"][0] == 0.0 and result["pull_released"][0] == 0.0
-    assert result["peak_pull_force_n"][1] > 0.0 and result["pull_released"][1] == 1.0
+    assert result["peak_pull_force_n"][1] > 0.0 and result["pull_released"][1] == 1.0  # kept past the next round
+    assert result["peak_pull_force_n"][2:].tolist() == [0.0, 0.0]
 
 
 def test_retention_curve_ends_at_the_held_rate():

@@ -62,6 +62,17 @@ def test_unknown_task_id_names_the_registered_ones():
         make_task_env("TacLoco-Nope-v0", num_envs=1, device="cpu")
 
 
+def test_an_env_state_from_another_version_of_the_env_is_refused_naming_fresh_envs(tmp_path):
+    last = train.train(config("train.max_iterations=1", f"train.log_dir={tmp_path}", "train.export=false"))
+    checkpoint = torch.load(last, weights_only=False)
+    objects = checkpoint["infos"]["env_state"]["objects"]
+    objects.pop(next(path for path in objects if path.endswith(".target_error")))  # the grasp monitor's of 2026-12-21
+    older = tmp_path / "older_model_0.pt"
+    torch.save(checkpoint, older)
+    with pytest.raises(ValueError, match=r"env state does not match this env.*train\.fresh_envs=true"):
+        train.train(config("train.max_iterations=1", f"train.resume={older}", "train.export=false"))
+
+
 def test_interval_checkpoints_need_fresh_envs_to_resume_and_continue_in_a_new_run(tmp_path):
     last = train.train(config("train.max_iterations=2", f"train.log_dir={tmp_path}", "train.save_interval=1",
                               "train.export=false"))

@@ -74,9 +74,9 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
 
     transform = chain(env_transform, scenario.transform(), cfg_transform)
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=transform)
-    monitor = check_evaluable(env, cfg.task.id)
+    monitor, object_pull = check_evaluable(env, cfg.task.id)
     policy = make_policy("eval.policy", policy_name, env)
-    grasp, tracking, pull = GraspProbe(env, monitor), TrackingProbe(env), PullProbe(env)
+    grasp, tracking, pull = GraspProbe(env, monitor), TrackingProbe(env), PullProbe(env, object_pull)
     traces = TraceProbe(env, traced)
     run_episodes(env, policy, episodes, [grasp, tracking, pull, traces])
 

@@ -65,18 +65,21 @@ def round_sizes(episodes: int, num_envs: int) -> list[int]:
     return [num_envs] * full + ([remainder] if remainder else [])
 
 
-def check_evaluable(env: ManagerBasedRlEnv, task: str) -> GraspMonitor:
-    """The task's ``GraspMonitor``; raises when the task lacks the terms the evaluation reads."""
+def check_evaluable(env: ManagerBasedRlEnv, task: str) -> tuple[GraspMonitor, ObjectPullForce]:
+    """The task's ``GraspMonitor`` and ``ObjectPullForce``; raises when the task lacks a term the evaluation reads."""
     commands = env.command_manager.term_names
     missing = [f"command '{name}'" for name in (VELOCITY_COMMAND, EE_COMMAND) if name not in commands]
     has_monitor = GRASP_MONITOR in env.termination_manager.term_names
     monitor = env.termination_manager.get_term(GRASP_MONITOR) if has_monitor else None
     if not isinstance(monitor, GraspMonitor):
         missing.append(f"GraspMonitor termination '{GRASP_MONITOR}'")
+    pull = _event_instance(env, ObjectPullForce)
+    if pull is None:
+        missing.append("ObjectPullForce event")
     if missing:
         raise ValueError(f"task {task!r} cannot be evaluated: it has no {' and no '.join(missing)}")
-    assert isinstance(monitor, GraspMonitor)  # else ``missing`` names it
-    return monitor
+    assert isinstance(monitor, GraspMonitor) and pull is not None  # else ``missing`` names them
+    return monitor, pull
 
 
 def run_episodes(
@@ -195,10 +198,7 @@ class PullProbe:
     Like ``TrackingProbe`` it leaves out the step that ends an episode (the env has already reset the pull).
     """
 
-    def __init__(self, env: ManagerBasedRlEnv) -> None:
-        pull = _event_instance(env, ObjectPullForce)
-        if pull is None:
-            raise ValueError("the evaluation needs the task's ObjectPullForce event term; this task has none")
+    def __init__(self, env: ManagerBasedRlEnv, pull: ObjectPullForce) -> None:
         self._pull = pull
         n = env.num_envs
         self._peak = torch.zeros(n, device=env.device)
@@ -216,7 +216,7 @@ class PullProbe:
         self._released |= active & self._pull.released
 
     def end_round(self, size: int) -> None:
-        self.results["peak_pull_force_n"].append(self._peak[:size].cpu())
+        self.results["peak_pull_force_n"].append(self._peak[:size].clone().cpu())  # on the CPU, .cpu() is a view
         self.results["pull_released"].append(self._released[:size].float().cpu())
 
     def collect(self) -> dict[str, torch.Tensor]:

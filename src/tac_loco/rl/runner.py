@@ -222,7 +222,14 @@ class TacLocoRunner(OnPolicyRunner):
                     "run's one do), so it cannot continue bit for bit; pass train.fresh_envs=true to continue it "
                     "with every env starting a new episode"
                 )
-            snapshot.restore(self.env, infos["env_state"])
+            try:
+                snapshot.restore(self.env, infos["env_state"])
+            except ValueError as error:
+                raise ValueError(
+                    f"train.resume={path!r}: {error}; the env has changed since the checkpoint was written (by an "
+                    "older version of tac-loco), so pass train.fresh_envs=true to continue it with every env "
+                    "starting a new episode"
+                ) from error
         self.alg.learning_rate = infos["learning_rate"]
         self.current_learning_iteration += 1  # rsl_rl stores the index of the last finished iteration
 

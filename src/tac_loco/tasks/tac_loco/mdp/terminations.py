@@ -100,7 +100,7 @@ class GraspMonitor:
         return {
             "success": (held & self.reached).float(),
             "held": held.float(),
-            "final_ee_error": self.target_error,
+            "final_ee_error": self.target_error.clone(),
             "progress_at_failure": torch.where(self.lost, self.progress_at_loss, progress),
             "mean_grasp_force": self._force_sum / steps,
             "mean_gripper_width": self._width_sum / steps,
