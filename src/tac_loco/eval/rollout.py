@@ -216,7 +216,7 @@ class PullProbe:
         self._released |= active & self._pull.released
 
     def end_round(self, size: int) -> None:
-        self.results["peak_pull_force_n"].append(self._peak[:size].clone().cpu())  # on the CPU, .cpu() is a view
+        self.results["peak_pull_force_n"].append(self._peak[:size].clone().cpu())  # .cpu() of a CPU tensor is itself
         self.results["pull_released"].append(self._released[:size].float().cpu())
 
     def collect(self) -> dict[str, torch.Tensor]:
