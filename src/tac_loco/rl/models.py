@@ -161,7 +161,10 @@ class TacLocoActor(nn.Module):
         if not stochastic_output:
             return mean
         self.distribution.update(mean)
-        return self.distribution.sample()
+        # torch.normal(loc, scale), behind Normal.sample, checks scale >= 0 on the host: one GPU sync per step. The
+        # reparameterised draw is the same Gaussian without that check.
+        with torch.no_grad():
+            return mean + self.distribution.std * torch.randn_like(mean)
 
     def head_log_prob(self, actions: torch.Tensor) -> torch.Tensor:
         """Log-probabilities (batch, num_heads) under the last distribution: per-dimension terms summed per head."""
