@@ -178,7 +178,18 @@ collect() {  # results, log and, per training run, <task>.tar (stdout, events, e
     python -m tac_loco.rl.slim "$run_dir/$latest" "$slim"
     in_parts "$slim"
   done
+  fit_file_limit
   ls -la "$OUT"
+}
+
+fit_file_limit() {  # a call brings back at most 8 files: the kernel cache gives way (a later collect sends it)
+  if [ "$(find "$OUT" -type f | wc -l)" -gt 8 ] && ls "$OUT"/kernel_cache.tgz.part.* > /dev/null 2>&1; then
+    rm -f "$OUT"/kernel_cache.tgz.part.* "$S/kernel_cache.sent"
+    echo "$(date +%T) kernel cache held back: more than 8 files in \$OUT" >> "$S/progress.txt"
+  fi
+  local count
+  count=$(find "$OUT" -type f | wc -l)
+  [ "$count" -le 8 ] || echo "$(date +%T) WARNING: $count files in \$OUT, only 8 come back" >> "$S/progress.txt"
 }
 
 wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collecting every 120 s so that a call cut off
@@ -202,10 +213,15 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
     [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log"  # one per call
     cp -r "$tmp"/. "$run_dir"/ && rm -rf "$tmp"
     ckpt=$(ls "$from" | grep -E "^${task}_model_[0-9]+\.pt(\.part\.aa)?$" | head -1)
-    if [ -n "$ckpt" ]; then  # the run's one checkpoint, replaced
-      rm -f "$run_dir"/model_*.pt
+    if [ -n "$ckpt" ]; then  # the run's one checkpoint, replaced only by one that loads (a part may be missing)
       ckpt=${ckpt%.part.aa}
-      cat "$from/$ckpt"* > "$run_dir/${ckpt#"${task}_"}"
+      cat "$from/$ckpt"* > "$tmp.pt"
+      if python -c "import sys, torch; torch.load(sys.argv[1], map_location='cpu', weights_only=False)" "$tmp.pt" 2> /dev/null; then
+        rm -f "$run_dir"/model_*.pt && mv "$tmp.pt" "$run_dir/${ckpt#"${task}_"}"
+      else
+        echo "$run_dir: $ckpt is incomplete (a part did not come back); the run's checkpoint is unchanged" >&2
+        rm -f "$tmp.pt"
+      fi
     fi
     echo "$run_dir: $(ls "$run_dir" | tr '\n' ' ')"
   done

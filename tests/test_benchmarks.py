@@ -108,6 +108,28 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
     assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
 
 
+def test_gpu_suite_holds_the_kernel_cache_back_when_a_call_would_bring_more_than_eight_files(tmp_path):
+    import torch
+
+    session, out = tmp_path / "session", tmp_path / "out"
+    (session / "logs").mkdir(parents=True)
+    (session / "results.jsonl").write_text('{"step": "env_4096"}\n')
+    (session / "log.txt").write_text("log\n")
+    (session / "kernel_cache.tgz").write_bytes(random.Random(0).randbytes(16 * 1024 * 1024))  # two parts
+    for task in ("tac_loco", "go2_flat", "tac_loco_proprio"):  # three tars and three checkpoints
+        run_dir = session / "logs" / task / "r0"
+        run_dir.mkdir(parents=True)
+        torch.save({"actor_state_dict": {}, "iter": 3, "infos": {}}, run_dir / "model_3.pt")
+    env = {**os.environ, "S": str(session), "OUT": str(out), "RUN": "r0"}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "wait", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    names = sorted(path.name for path in out.iterdir())
+    assert len(names) == 8 and not any(name.startswith("kernel_cache") for name in names)
+    assert not (session / "kernel_cache.sent").exists()  # the next collect offers the cache again
+    assert "kernel cache held back" in (session / "progress.txt").read_text()
+
+
 def test_precompile_packs_only_the_cuda_artifacts_in_parts(tmp_path, monkeypatch):
     precompile = load("precompile_cuda")
     module_dir = tmp_path / "cache" / "1.19.0" / "wp_mod_abc1234"
@@ -167,3 +189,22 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
     assert (run_dir / "exported" / "policy.pt").read_text() == "policy"
     assert [path.read_text() for path in run_dir.glob("train_stdout_*.log")] == ["train: done\n"]
     assert len(list((repo / "benchmarks" / "results").glob("r0_*.jsonl"))) == 1
+
+
+def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back(tmp_path):
+    import torch
+
+    files_at, repo = tmp_path / "files", tmp_path / "repo"
+    files_at.mkdir()
+    checkpoint = tmp_path / "model_10.pt"
+    torch.save({"iter": 10, "w": torch.arange(100_000)}, checkpoint)
+    (files_at / "tac_loco_model_10.pt.part.aa").write_bytes(checkpoint.read_bytes()[:1000])  # part ab is missing
+    subprocess.run(["tar", "-cf", str(files_at / "tac_loco.tar"), "-T", "/dev/null"], check=True)
+    run_dir = repo / "runs" / "tac_loco" / "r0"
+    run_dir.mkdir(parents=True)
+    (run_dir / "model_5.pt").write_text("older")
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "unpack", str(files_at)], check=True,
+                            cwd=repo, capture_output=True, text=True,
+                            env={**os.environ, "RUN": "r0", "S": str(tmp_path / "s"), "OUT": str(tmp_path / "o")})
+    assert sorted(path.name for path in run_dir.glob("model_*.pt")) == ["model_5.pt"]
+    assert "tac_loco_model_10.pt is incomplete" in result.stderr
