@@ -6,7 +6,14 @@ import pytest
 from PIL import Image
 from torch.utils.tensorboard import SummaryWriter
 
-from tac_loco.viz.training_curve import HELD_TAG, REWARD_TAG, SUCCESS_TAG, plot_training_curve, read_scalars
+from tac_loco.viz.training_curve import (
+    HELD_TAG,
+    REWARD_TAG,
+    SUCCESS_TAG,
+    TRACKING_PREFIX,
+    plot_training_curve,
+    read_scalars,
+)
 
 
 def write_segment(run_dir, iterations, success, tags=(SUCCESS_TAG, REWARD_TAG)):
@@ -58,3 +65,17 @@ def test_the_held_rate_is_drawn_beside_success_where_the_run_logs_it(tmp_path):
     assert sorted(series[HELD_TAG]) == [0, 1, 2, 3]
     images = [Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (plain, with_held)]
     assert images[0].size == images[1].size and images[0].tobytes() != images[1].tobytes()
+
+
+def test_a_velocity_task_without_success_draws_its_tracking_errors(tmp_path):
+    reward_only, velocity = tmp_path / "reward_only", tmp_path / "velocity"
+    tracking_tags = (f"{TRACKING_PREFIX}lin_vel_x", f"{TRACKING_PREFIX}ang_vel_z")
+    write_segment(reward_only, range(4), success=0.0, tags=(REWARD_TAG,))
+    write_segment(velocity, range(4), success=0.0, tags=(*tracking_tags, REWARD_TAG))
+    series, _ = read_scalars(velocity, (REWARD_TAG,), (TRACKING_PREFIX,))
+    assert sorted(series) == sorted((REWARD_TAG, *tracking_tags)) and sorted(series[tracking_tags[0]]) == [0, 1, 2, 3]
+    assert read_scalars(velocity, (REWARD_TAG,))[0].keys() == {REWARD_TAG}  # no prefix, no extra tags
+    plain, drawn = (
+        Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (reward_only, velocity)
+    )
+    assert plain.size == drawn.size and plain.tobytes() != drawn.tobytes()

@@ -1,5 +1,7 @@
-"""Training curve of a run: success rate (and, where logged, the held-to-the-end rate) and mean episode reward
-against the learning iteration, as a PNG.
+"""Training curve of a run: its task's measure of progress and the mean episode reward against the learning
+iteration, as a PNG. The measure is the success rate (with the held-to-the-end rate where logged) for the grasp
+tasks, and the per-episode velocity tracking errors for a velocity task (``TacLoco-Go2-Flat-v0``), which logs no
+success.
 
     python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
 
@@ -14,11 +16,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")  # headless: the figure is only written to a file
 import matplotlib.pyplot as plt
+from matplotlib.axes import Axes
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from tac_loco.utils.atomic import atomic_path
@@ -27,6 +31,8 @@ SUCCESS_TAG = "Metrics/object_lost/success"
 HELD_TAG = "Metrics/object_lost/held"
 """Held to the trajectory's end wherever the EE ended: what ``SUCCESS_TAG`` meant in runs before 2026-12-21."""
 REWARD_TAG = "Train/mean_reward"
+TRACKING_PREFIX = "Metrics/base_velocity/error_"
+"""The velocity commands' per-episode mean |error| of each component (m/s for linear, rad/s for angular)."""
 
 
 def _creation_time(event_file: Path) -> int:
@@ -35,9 +41,12 @@ def _creation_time(event_file: Path) -> int:
     return int(event_file.name.split(".")[3])
 
 
-def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[int, float]], list[int]]:
+def read_scalars(
+    run_dir: Path, tags: tuple[str, ...], prefixes: tuple[str, ...] = ()
+) -> tuple[dict[str, dict[int, float]], list[int]]:
     """Per tag, iteration -> value over all event files of ``run_dir`` (oldest file first), and the first
-    logged iteration of every file after the first (where a resumed call began)."""
+    logged iteration of every file after the first (where a resumed call began). Every logged tag that starts
+    with one of ``prefixes`` is read too, under its own name, when some file has it."""
     files = sorted(run_dir.glob("events.out.tfevents.*"), key=_creation_time)
     if not files:
         raise FileNotFoundError(f"no tensorboard event files (events.out.tfevents.*) in {run_dir}")
@@ -47,8 +56,11 @@ def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[i
         events = EventAccumulator(str(file), size_guidance={"scalars": 0})
         events.Reload()
         available = set(events.Tags()["scalars"])
+        for tag in sorted(available):
+            if prefixes and tag.startswith(prefixes):
+                series.setdefault(tag, {})
         first_steps = []
-        for tag in tags:
+        for tag in series:
             if tag not in available:
                 continue
             scalars = events.Scalars(tag)
@@ -59,30 +71,43 @@ def read_scalars(run_dir: Path, tags: tuple[str, ...]) -> tuple[dict[str, dict[i
     return series, segment_starts
 
 
+def _draw(axis: Axes, tag: str, values: dict[int, float], **style: Any) -> None:
+    """One scalar against the iteration, or a note in the panel where no file logged it."""
+    steps = sorted(values)
+    axis.plot(steps, [values[step] for step in steps], **style)
+    if not steps:
+        axis.text(0.5, 0.5, f"{tag} not logged yet (no episode has finished)", ha="center", va="center",
+                  transform=axis.transAxes, color="0.4")
+
+
 def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> Path:
-    """Draw the run's success rate (with the held rate where the run logs it) and mean reward; returns ``out``."""
-    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, HELD_TAG, REWARD_TAG))
-    figure, (success_axis, reward_axis) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
-    if series[HELD_TAG]:
-        steps = sorted(series[HELD_TAG])
-        success_axis.plot(steps, [series[HELD_TAG][step] for step in steps], linewidth=1.0, color="0.55",
-                          label="held to the end")
-    panels = ((success_axis, SUCCESS_TAG, "success rate"), (reward_axis, REWARD_TAG, "mean episode reward"))
-    for axis, tag, label in panels:
-        steps = sorted(series[tag])
-        axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2, label=label)
-        if not steps:
-            axis.text(0.5, 0.5, f"{tag} not logged yet (no episode has finished)", ha="center", va="center",
-                      transform=axis.transAxes, color="0.4")
+    """Draw the run's success rate (with the held rate where the run logs it), or its velocity tracking errors
+    where it logs neither, over the mean reward; returns ``out``."""
+    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, HELD_TAG, REWARD_TAG), (TRACKING_PREFIX,))
+    tracking = {tag: values for tag, values in series.items() if tag.startswith(TRACKING_PREFIX) and values}
+    figure, (top_axis, reward_axis) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
+    if tracking and not series[SUCCESS_TAG] and not series[HELD_TAG]:  # a velocity task
+        for tag, values in tracking.items():
+            _draw(top_axis, tag, values, linewidth=1.2, label=tag.removeprefix(TRACKING_PREFIX))
+        top_axis.set_ylabel("tracking error (m/s, rad/s)")
+        top_axis.set_ylim(bottom=0.0)
+        top_axis.legend(fontsize="small", loc="upper right")
+    else:
+        if series[HELD_TAG]:
+            _draw(top_axis, HELD_TAG, series[HELD_TAG], linewidth=1.0, color="0.55", label="held to the end")
+        _draw(top_axis, SUCCESS_TAG, series[SUCCESS_TAG], linewidth=1.2, label="success rate")
+        top_axis.set_ylabel("success rate")
+        top_axis.set_ylim(0.0, 1.0)
+        if series[HELD_TAG]:
+            top_axis.legend(fontsize="small", loc="lower right")
+    _draw(reward_axis, REWARD_TAG, series[REWARD_TAG], linewidth=1.2)
+    reward_axis.set_ylabel("mean episode reward")
+    reward_axis.set_xlabel("learning iteration")
+    for axis in (top_axis, reward_axis):
         for start in segment_starts:
             axis.axvline(start, color="0.6", linestyle=":", linewidth=1.0)
-        axis.set_ylabel(label)
         axis.grid(alpha=0.3)
-    success_axis.set_ylim(0.0, 1.0)
-    if series[HELD_TAG]:
-        success_axis.legend(fontsize="small", loc="lower right")
-    reward_axis.set_xlabel("learning iteration")
-    figure.suptitle(title or run_dir.name)
+    figure.suptitle(title or f"{run_dir.parent.name}/{run_dir.name}")
     figure.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as temporary:
