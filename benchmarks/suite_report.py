@@ -10,7 +10,8 @@ import json
 from pathlib import Path
 
 ENV_COLUMNS = ("num_envs", "env_steps_per_s", "physics_env_steps_per_s", "manager_overhead", "host_syncs", "build_s")
-TRAIN_COLUMNS = ("num_envs", "env_steps_per_s", "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "build_s")
+TRAIN_COLUMNS = ("num_envs", "env_steps_per_s", "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "gpu_used_gb",
+                 "build_s")
 
 
 def table(rows: list[dict], columns: tuple[str, ...]) -> str:

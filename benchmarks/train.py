@@ -9,8 +9,9 @@ runs ``--num-envs`` envs on its own GPU (``cuda:<local rank>``; on the CPU over 
 ``env_steps_per_s`` counts the steps of all ranks over the slowest rank's time; dividing it by ``world_size`` times
 the one-rank figure gives the scaling efficiency. ``collect_s`` and ``learn_s`` are rank 0's mean rollout and update
 seconds per timed iteration (as the runner times them: the rollout ends with one wait for the GPU), and
-``gpu_memory_gb`` the peak GPU memory torch allocated on rank 0 (0 on the CPU). The runner has no log directory here,
-so the logger's per-step bookkeeping (a handful of small device ops) is not timed.
+``gpu_memory_gb`` the peak GPU memory torch allocated on rank 0, ``gpu_used_gb`` all memory in use on rank 0's GPU
+at the end (torch's cache, Warp's simulation arrays, the CUDA contexts; 0 on the CPU for both). The runner has no
+log directory here, so the logger's per-step bookkeeping (a handful of small device ops) is not timed.
 """
 
 from __future__ import annotations
@@ -71,6 +72,7 @@ def main(argv: list[str] | None = None) -> dict:
         "gpu_memory_gb": round(torch.cuda.max_memory_allocated(device) / 2**30, 3)
         if device.startswith("cuda")
         else 0.0,
+        "gpu_used_gb": _gpu_used_gb(device),
     }
     if ranks.rank == 0:
         print(json.dumps(result), flush=True)
@@ -84,6 +86,14 @@ def _synchronize(device: str, distributed: bool) -> None:
         torch.cuda.synchronize(device)
     if distributed:
         torch.distributed.barrier()
+
+
+def _gpu_used_gb(device: str) -> float:
+    """Memory in use on the whole GPU (total minus free), which Warp's allocations count in and torch's do not."""
+    if not device.startswith("cuda"):
+        return 0.0
+    free, total = torch.cuda.mem_get_info(device)
+    return round((total - free) / 2**30, 3)
 
 
 if __name__ == "__main__":

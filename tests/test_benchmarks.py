@@ -27,7 +27,7 @@ def load(name: str):
         ("physics", ["--num-envs", "2", "--steps", "5", "--device", "cpu"],
          {"env_steps_per_s", "physics_steps_per_s", "build_s", "first_step_s", "device", "num_envs"}),
         ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
-         {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs"}),
+         {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs", "gpu_memory_gb", "gpu_used_gb"}),
     ],
 )
 def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
@@ -73,7 +73,8 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("GPU: GPU X\n")
     assert "| env_4096 | 0 | 4096 | 5 | - | 0.2 | [] | - |" in out
-    assert "| train_4096 | 0 | - | - | - | - | 0.5 | - | - |" in out and "- profile_4096 (rc 124, 90 s): null" in out
+    assert "| train_4096 | 0 | - | - | - | - | 0.5 | - | - | - |" in out
+    assert "- profile_4096 (rc 124, 90 s): null" in out
 
 
 def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
