@@ -74,6 +74,8 @@ plan() {
     step "train_$n" 150 python benchmarks/train.py --num-envs $n --iterations 3 --warmup 1 --device cuda:0
   done
   step go2_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 --steps 200
+  step go2_train_4096 150 python benchmarks/train.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --iterations 6 \
+    --warmup 2 --device cuda:0
   save_kernel_cache
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
   step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
@@ -85,8 +87,11 @@ plan() {
     train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   wait "$soak"
   step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
-  step sweep_tolerance_1e-4 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
-    --solver-option tolerance=1e-4
+  local option  # the physics sweep, each line beside the defaults of the same lease
+  for option in default tolerance=1e-4 solver=cg; do
+    step "sweep_${option/=/_}" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
+      $([ "$option" = default ] || echo --solver-option "$option")
+  done
   touch "$S/plan.done"
 }
 
