@@ -43,6 +43,7 @@ def rigid_grasp(env, omega: list[float], drag: list[float]) -> None:
     data.object_vel[:, :3] = (
         origin + torch.linalg.cross(w, offset, dim=-1) + quat_apply(quat, torch.tensor(drag).expand(env.num_envs, 3))
     )
+    env.state_cache.clear()  # the state was written by hand: what the terms memoised of the old one is stale
 
 
 def test_rigid_grasp_reads_no_slip_however_fast_the_wrist_turns():
@@ -67,17 +68,23 @@ def sim() -> Simulation:
     return Simulation(go2_wx250s_scene_cfg(num_envs=1))
 
 
+def step(env: SimpleNamespace) -> None:
+    """One physics step of a bare simulation, emptying the terms' state cache as ``ManagerBasedRlEnv.step`` does."""
+    env.sim.step()
+    env.state_cache.clear()
+
+
 def test_simulated_grasp_under_a_swinging_wrist_reads_no_slip(sim):
-    env = SimpleNamespace(sim=sim, num_envs=1)
+    env = SimpleNamespace(sim=sim, num_envs=1, state_cache={})
     assert wp.to_torch(sim.model.body_com).view(1, -1, 3)[0, sim.object_body].abs().max() == 0.0  # frame = COM
     wrist = ACTUATED_JOINTS.index("wrist_angle")
     sim.reset_envs(torch.arange(1))
     rest = float(sim.data.joint_target[0, wrist])
     slip, old, spin = [], [], []
-    for step in range(75):
-        sim.data.joint_target[0, wrist] = rest + 0.3 * math.sin(2.0 * math.pi * 1.5 * step * sim.control_dt)
-        sim.step()
-        if step >= 10:
+    for index in range(75):
+        sim.data.joint_target[0, wrist] = rest + 0.3 * math.sin(2.0 * math.pi * 1.5 * index * sim.control_dt)
+        step(env)
+        if index >= 10:
             slip.append(observations.grasp_relative_velocity(env).norm().item())
             old.append((sim.data.object_vel[0, :3] - sim.data.body_vel[0, sim.ee_body, :3]).norm().item())
             spin.append(sim.data.body_vel[0, sim.ee_body, 3:6].norm().item())
@@ -89,7 +96,7 @@ def test_simulated_grasp_under_a_swinging_wrist_reads_no_slip(sim):
 def test_simulated_pull_out_of_the_grasp_reads_the_sliding_speed(sim):
     """Pulled out along the fingers past the friction limit, the observation is the derivative of the object's
     position in the gripper frame."""
-    env = SimpleNamespace(sim=sim, num_envs=1)
+    env = SimpleNamespace(sim=sim, num_envs=1, state_cache={})
     sim.reset_envs(torch.arange(1))
     for _ in range(10):
         sim.step()
@@ -98,7 +105,7 @@ def test_simulated_pull_out_of_the_grasp_reads_the_sliding_speed(sim):
     position, velocity = [], []
     for _ in range(8):
         sim.data.object_wrench[:, :3] = 100.0 * out_of_gripper
-        sim.step()
+        step(env)
         position.append(observations.object_position_ee(env)[0, 0].item())
         velocity.append(observations.object_velocity_ee(env)[0, 0].item())
     sim.data.object_wrench[:] = 0.0

@@ -86,12 +86,14 @@ def test_ee_pose_and_velocity_in_the_body_frame(env):
     data.root_pose[:] = torch.tensor([1.0, 2.0, 0.3, *YAW_90])
     data.body_pose[:, ee] = torch.tensor([1.0, 2.4, 0.5, *YAW_90])
     data.body_vel[:, ee] = torch.tensor([0.0, 1.0, 0.0, 0.0, 0.0, 2.0])
+    env.state_cache.clear()  # the state was written by hand (the env empties it after each step)
     close(observations.ee_position_b(env), [0.4, 0.0, 0.2])
     close(observations.ee_orientation_b(env), [0.0, 0.0, 0.0, 1.0])
     close(observations.ee_lin_vel_b(env), [1.0, 0.0, 0.0])
     close(observations.ee_ang_vel_b(env), [0.0, 0.0, 2.0])
     data.root_pose[:, 3:7] = torch.tensor([0.0, 0.0, 0.0, 1.0])
     data.body_pose[:, ee, 3:7] = -torch.tensor(YAW_90)  # the same rotation, other hemisphere
+    env.state_cache.clear()
     close(observations.ee_orientation_b(env), YAW_90)
 
 
@@ -102,6 +104,7 @@ def test_object_relative_state_in_the_ee_frame(env):
     data.object_pose[:, :3] = torch.tensor([1.0, 0.02, 0.5])
     data.body_vel[:, ee, :3] = torch.tensor([0.3, 0.0, 0.0])
     data.object_vel[:, :3] = torch.tensor([0.3, -0.1, 0.0])
+    env.state_cache.clear()
     close(observations.object_position_ee(env), [0.02, 0.0, 0.0])
     close(observations.object_velocity_ee(env), [-0.1, 0.0, 0.0])
 

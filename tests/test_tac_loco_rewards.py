@@ -98,6 +98,7 @@ def test_ee_position_terms_in_the_body_frame(env):
     data = env.sim.data
     data.root_pose[:, :7] = torch.tensor([1.0, 2.0, 0.3, *YAW_90])
     data.body_pose[:, env.sim.ee_body, :3] = torch.tensor([1.0, 2.4, 0.5])  # body frame (0.4, 0, 0.2)
+    env.state_cache.clear()  # the state was written by hand (the env empties it after each step)
     set_command(env, "ee_position", [0.4, 0.1, 0.1])
     l1 = 0.2
     assert term(env, "manip", "ee_position_l1").tolist() == pytest.approx([-l1, -l1], abs=1e-6)

@@ -194,6 +194,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         log = dict(self.curriculum_manager.compute(env_mask))
         self._curriculum_log = dict(log)
         self.sim.reset_masked(env_mask, **self.event_manager.apply_reset(env_mask))
+        self.state_cache.clear()  # the managers' resets below read the new state (the EE command starts from it)
         episode: dict[str, torch.Tensor] = {}
         for manager in self._reset_order:
             episode.update(manager.reset(env_mask))

@@ -25,15 +25,13 @@ def frame_relative_position(frame_pose: torch.Tensor, point: torch.Tensor) -> to
 
 
 def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Hamilton product ``a * b`` of (x, y, z, w) quaternions: rotate by ``b``, then by ``a``."""
-    ax, ay, az, aw = a.unbind(-1)
-    bx, by, bz, bw = b.unbind(-1)
-    return torch.stack(
-        (
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ),
-        dim=-1,
-    )
+    """Hamilton product ``a * b`` of (x, y, z, w) quaternions: rotate by ``b``, then by ``a``.
+
+    In vector form, (a_v, a_w)(b_v, b_w) = (a_w b_v + b_w a_v + a_v x b_v, a_w b_w - a_v . b_v): ten torch ops where
+    the sixteen scalar products took 29, and each op is a kernel launch on the GPU.
+    """
+    a_xyz, a_w = a[..., :3], a[..., 3:4]
+    b_xyz, b_w = b[..., :3], b[..., 3:4]
+    xyz = a_w * b_xyz + b_w * a_xyz + torch.linalg.cross(a_xyz, b_xyz, dim=-1)
+    w = a_w * b_w - (a_xyz * b_xyz).sum(dim=-1, keepdim=True)
+    return torch.cat((xyz, w), dim=-1)

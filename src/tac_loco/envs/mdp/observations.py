@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from tac_loco.envs.state_cache import state_cached
 from tac_loco.managers import joint_index
 from tac_loco.utils.math import quat_apply_inverse
 
@@ -27,19 +28,16 @@ def projected_gravity(env: ManagerBasedRlEnv) -> torch.Tensor:
     return _base_frame(env)[:, 2]
 
 
+@state_cached
 def _base_frame(env: ManagerBasedRlEnv) -> torch.Tensor:
     """(num_envs, 3, 3): base linear velocity, angular velocity and gravity direction in the base frame, as rows.
 
-    Observation, reward and command terms all read these, so they are rotated together once per simulation state
-    and kept in ``env.state_cache``.
+    Observation, reward and command terms all read these, so they are rotated together once per simulation state.
     """
-    frame = env.state_cache.get("base_frame")
-    if frame is None:
-        data = env.sim.data
-        down = _down(env.device).expand(env.num_envs, 3)
-        world = torch.stack((data.root_vel[:, :3], data.root_vel[:, 3:6], down), dim=1)
-        frame = env.state_cache["base_frame"] = quat_apply_inverse(data.root_pose[:, None, 3:7], world)
-    return frame
+    data = env.sim.data
+    down = _down(env.device).expand(env.num_envs, 3)
+    world = torch.stack((data.root_vel[:, :3], data.root_vel[:, 3:6], down), dim=1)
+    return quat_apply_inverse(data.root_pose[:, None, 3:7], world)
 
 
 def base_height(env: ManagerBasedRlEnv) -> torch.Tensor:

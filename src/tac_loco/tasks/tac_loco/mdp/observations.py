@@ -16,6 +16,7 @@ import torch
 import warp as wp
 
 from tac_loco.envs.mdp.observations import contact_forces
+from tac_loco.envs.state_cache import state_cached
 from tac_loco.managers import ObservationTermCfg
 from tac_loco.robots.go2_wx250s import TACTILE_SITES
 from tac_loco.utils.math import frame_relative_position, quat_apply, quat_apply_inverse, quat_mul
@@ -24,8 +25,10 @@ if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 
+@state_cached
 def ee_position_b(env: ManagerBasedRlEnv) -> torch.Tensor:
-    """(N, 3) EE position in the body frame, the frame of the EE command."""
+    """(N, 3) EE position in the body frame, the frame of the EE command (read by an observation, two rewards, the
+    command's error and the success check: computed once per state)."""
     data = env.sim.data
     return frame_relative_position(data.root_pose, data.body_pose[:, env.sim.ee_body, :3])
 
@@ -39,6 +42,7 @@ def ee_orientation_b(env: ManagerBasedRlEnv) -> torch.Tensor:
     return torch.where(quat[:, 3:4] < 0.0, -quat, quat)
 
 
+@state_cached
 def ee_com_position(env: ManagerBasedRlEnv) -> torch.Tensor:
     """(N, 3) world position of the EE body's centre of mass, the point ``body_vel`` gives the velocity of."""
     sim = env.sim
