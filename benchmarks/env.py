@@ -8,6 +8,9 @@ steps times envs. ``manager_overhead`` is the extra time per step the managers a
 On CUDA, ``host_syncs`` lists the source lines where one env step made the host wait for the GPU, with how often each
 did: PyTorch's sync debug mode catches torch's reads, and Warp's (``wp.array.numpy``, ``wp.synchronize*``) are
 counted at their caller. Each one stops the host from queueing work ahead of the GPU; the env step should have none.
+``torch_ops_per_step`` counts the torch ops one env step dispatches that launch a kernel (views and bare allocations
+left out), on the masked reset path that CUDA always takes: on the GPU the managers' time grows with this count
+(4.3-4.7 us an op on an H100 at 4096 envs, docs/benchmarks.md), so it is measured on the CPU too.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from collections.abc import Callable
 import gymnasium
 import torch
 import warp as wp
+from torch.utils._python_dispatch import TorchDispatchMode
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
@@ -76,6 +80,36 @@ def _host_syncs(function: Callable[[], object], device: str) -> dict[str, int]:
     return dict(lines.most_common())
 
 
+NO_KERNEL_OPS = frozenset({"aten.empty.memory_format", "aten.empty_like.default", "aten.empty_strided.default"})
+"""Ops that only allocate."""
+
+
+class _KernelOpCounter(TorchDispatchMode):
+    """Counts the dispatched torch ops that launch a kernel (not views, not bare allocations)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.count = 0
+
+    def __torch_dispatch__(
+        self, func: torch._ops.OpOverload, types: tuple, args: tuple = (), kwargs: dict | None = None
+    ) -> object:
+        if not func.is_view and str(func) not in NO_KERNEL_OPS:
+            self.count += 1
+        return func(*args, **(kwargs or {}))
+
+
+def _torch_ops_per_step(env: ManagerBasedRlEnv, actions: torch.Tensor) -> int:
+    """Kernel-launching torch ops of one ``env.step`` on the masked reset path (``host_checks`` off, as on CUDA)."""
+    host_checks, env.host_checks = env.host_checks, False
+    try:
+        with _KernelOpCounter() as counter:
+            env.step(actions)
+    finally:
+        env.host_checks = host_checks
+    return counter.count
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--num-envs", type=int, default=4)
@@ -96,6 +130,7 @@ def main(argv: list[str] | None = None) -> dict:
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
         physics_s = _timed(env.sim.step, args.steps, args.device)
         syncs = _host_syncs(lambda: env.step(actions), args.device)
+        torch_ops = _torch_ops_per_step(env, actions)
     result = {
         "task": args.task,
         "num_envs": args.num_envs,
@@ -108,6 +143,7 @@ def main(argv: list[str] | None = None) -> dict:
         "manager_overhead": round(env_s / physics_s - 1.0, 4),
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
         "host_syncs": syncs,
+        "torch_ops_per_step": torch_ops,
     }
     print(json.dumps(result))
     return result

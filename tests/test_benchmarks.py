@@ -8,8 +8,12 @@ import subprocess
 import tarfile
 from pathlib import Path
 
+import gymnasium
 import pytest
+import torch
 from ranks import spawn_ranks
+
+from tac_loco.tasks import STAND_TASK_ID
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -26,6 +30,8 @@ def load(name: str):
     [
         ("physics", ["--num-envs", "2", "--steps", "5", "--device", "cpu"],
          {"env_steps_per_s", "physics_steps_per_s", "build_s", "first_step_s", "device", "num_envs"}),
+        ("env", ["--num-envs", "2", "--steps", "3", "--warmup", "1", "--device", "cpu"],
+         {"env_steps_per_s", "physics_env_steps_per_s", "manager_ms_per_step", "host_syncs", "torch_ops_per_step"}),
         ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
          {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs", "gpu_memory_gb", "gpu_used_gb"}),
     ],
@@ -35,6 +41,22 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
     assert len(printed) == 1 and json.loads(printed[0]) == result
     assert keys <= set(result) and result["env_steps_per_s"] > 0
+
+
+def test_env_benchmark_counts_the_kernel_launching_ops_of_the_masked_step():
+    env_benchmark = load("env")
+    x = torch.ones(4, 3)
+    with env_benchmark._KernelOpCounter() as counter:
+        y = x.view(3, 4).t() + 1.0  # two views, one kernel
+        torch.empty_like(y)  # an allocation only
+    assert counter.count == 1
+    env = gymnasium.make(STAND_TASK_ID, num_envs=2, device="cpu").unwrapped
+    actions = torch.zeros(2, env.num_actions)
+    env.step(actions)
+    with env_benchmark._KernelOpCounter() as idle:  # the CPU's shortcut: no env done, no reset work
+        env.step(actions)
+    masked = env_benchmark._torch_ops_per_step(env, actions)
+    assert masked > idle.count > 0 and env.host_checks  # the CUDA path counted, the env's setting restored
 
 
 def _train_benchmark_rank(rank: int) -> dict:
@@ -79,7 +101,6 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
 
 def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
     import numpy as np
-    import torch
 
     session, out = tmp_path / "session", tmp_path / "out"
     run_dir = session / "logs" / "tac_loco" / "r0"
@@ -110,8 +131,6 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
 
 
 def test_gpu_suite_holds_the_kernel_cache_back_when_a_call_would_bring_more_than_eight_files(tmp_path):
-    import torch
-
     session, out = tmp_path / "session", tmp_path / "out"
     (session / "logs").mkdir(parents=True)
     (session / "results.jsonl").write_text('{"step": "env_4096"}\n')
@@ -165,8 +184,6 @@ def test_precompile_puts_another_source_tree_first_and_names_a_tree_without_the_
 
 
 def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
-    import torch
-
     files_at, repo = tmp_path / "files", tmp_path / "repo"
     files_at.mkdir()
     staged = tmp_path / "staged"
@@ -193,8 +210,6 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
 
 
 def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back(tmp_path):
-    import torch
-
     files_at, repo = tmp_path / "files", tmp_path / "repo"
     files_at.mkdir()
     checkpoint = tmp_path / "model_10.pt"
