@@ -54,6 +54,15 @@ def test_recording_holds_robot_tactile_and_force_entities(recording):
         assert expected in paths, expected
 
 
+def test_the_go2_only_task_plays_and_records_only_what_its_scene_has(tmp_path):
+    rrd = tmp_path / "go2.rrd"
+    play.play(config("task=go2_flat", "env.num_envs=2", "sim.device=cpu", "play.steps=5", "play.policy=zero",
+                     f"play.rrd={rrd}"))
+    paths = entity_paths(rrd)
+    assert {"/world/env_0/base", "/series/env_0/base_velocity/x", "/series/env_0/base_velocity/x_command"} <= paths
+    assert not [path for path in paths if path.startswith(("/series/env_0/ee", "/series/env_0/grasp", "/tactile"))]
+
+
 @pytest.mark.skipif(shutil.which("rerun") is None, reason="the rerun CLI is not on PATH")
 def test_rerun_verifies_the_recording(recording):
     result = subprocess.run(["rerun", "rrd", "verify", str(recording)], capture_output=True, text=True, check=False)

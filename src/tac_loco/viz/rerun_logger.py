@@ -27,7 +27,7 @@ import numpy as np
 import rerun as rr
 import torch
 
-from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
+from tac_loco.robots.go2_wx250s import GRIPPER_JOINT
 from tac_loco.tactile import render_tactile_pair
 from tac_loco.tasks.tac_loco.mdp.observations import grasp_relative_velocity
 from tac_loco.utils.atomic import atomic_path
@@ -37,7 +37,6 @@ if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 ARROW_METRES_PER_NEWTON = 0.05
-GRIPPER = ACTUATED_JOINTS.index(GRIPPER_JOINT)
 SERIES = (
     "gripper_width", "grasp_force/left", "grasp_force/right", "object_ee/distance", "object_ee/relative_speed",
     "external_force/magnitude", "base_velocity/x", "base_velocity/x_command", "base_velocity/yaw",
@@ -136,37 +135,45 @@ class RerunLogger:
         self._log_events(dones)
 
     def _series(self) -> dict[str, torch.Tensor]:
+        """The ``SERIES`` this scene has: the base's always, the EE's with an end effector, the grasp's with an
+        object, pads and a gripper (the Go2-only task logs only the base)."""
         env, data, sim = self.env, self.sim.data, self.sim
-        ee_pose = data.body_pose[:, sim.ee_body]
-        pads = sim.sensor("contact_forces").group("pads")
-        pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), pads)
-        relative_velocity = grasp_relative_velocity(env)  # at the object, as the slip reward reads it
         velocity_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
         angular_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
-        ee_body = frame_relative_position(data.root_pose, ee_pose[:, :3])
-        series = {
-            "gripper_width": 2.0 * data.joint_pos[:, GRIPPER],
-            "grasp_force/left": pad_local[:, 0, 1].abs(),
-            "grasp_force/right": pad_local[:, 1, 1].abs(),
-            "object_ee/distance": frame_relative_position(ee_pose, data.object_pose[:, :3]).norm(dim=1),
-            "object_ee/relative_speed": relative_velocity.norm(dim=1),
-            "external_force/magnitude": self._pull.force.norm(dim=1) if self._pull else torch.zeros(env.num_envs),
-            "base_velocity/x": velocity_body[:, 0],
-            "base_velocity/yaw": angular_body[:, 2],
-            "ee/x": ee_body[:, 0], "ee/y": ee_body[:, 1], "ee/z": ee_body[:, 2],
-        }
+        series = {"base_velocity/x": velocity_body[:, 0], "base_velocity/yaw": angular_body[:, 2]}
         commands = env.command_manager.term_names
         if "base_velocity" in commands:
             command = env.command_manager.get_command("base_velocity")
             series["base_velocity/x_command"], series["base_velocity/yaw_command"] = command[:, 0], command[:, 1]
-        if "ee_position" in commands:
-            reference = env.command_manager.get_command("ee_position")
-            for axis, label in enumerate("xyz"):
-                series[f"ee/{label}_reference"] = reference[:, axis]
+        if sim.ee_body is not None:
+            series |= self._ee_series()
         if sim.tactile is not None:
             sums = sim.tactile.sensor.forces.sum(dim=(2, 3))
             series["tactile/sum_left"], series["tactile/sum_right"] = sums[:, 0], sums[:, 1]
         return {key: value[self._rows].detach().cpu() for key, value in series.items()}
+
+    def _ee_series(self) -> dict[str, torch.Tensor]:
+        """The EE in the body frame and its reference; the gripper, the pads and the object where the scene has them."""
+        env, data, sim = self.env, self.sim.data, self.sim
+        ee_pose = data.body_pose[:, sim.ee_body]
+        ee_body = frame_relative_position(data.root_pose, ee_pose[:, :3])
+        series = {"ee/x": ee_body[:, 0], "ee/y": ee_body[:, 1], "ee/z": ee_body[:, 2]}
+        if "ee_position" in env.command_manager.term_names:
+            reference = env.command_manager.get_command("ee_position")
+            for axis, label in enumerate("xyz"):
+                series[f"ee/{label}_reference"] = reference[:, axis]
+        if GRIPPER_JOINT in sim.joint_names:
+            series["gripper_width"] = 2.0 * data.joint_pos[:, sim.joint_names.index(GRIPPER_JOINT)]
+        contacts = sim.sensor("contact_forces") if "contact_forces" in sim.sensors else None
+        if contacts is not None and "pads" in contacts.cfg.groups:
+            pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), contacts.group("pads"))
+            series["grasp_force/left"], series["grasp_force/right"] = pad_local[:, 0, 1].abs(), pad_local[:, 1, 1].abs()
+        if sim.object_body is not None:
+            series["object_ee/distance"] = frame_relative_position(ee_pose, data.object_pose[:, :3]).norm(dim=1)
+            series["object_ee/relative_speed"] = grasp_relative_velocity(env).norm(dim=1)  # as the slip reward reads it
+        if self._pull is not None:
+            series["external_force/magnitude"] = self._pull.force.norm(dim=1)
+        return series
 
     def _log_force_arrows(self) -> None:
         if self._pull is None:
