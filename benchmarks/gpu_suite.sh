@@ -13,11 +13,13 @@
 # <task>.tar (its stdout, events, exported policy, config) and its latest checkpoint without env state
 # (tac_loco.rl.slim), in 15 MiB parts when larger (cat <name>.part.* > <name>).
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
-# PLAN=plan (the default): the benchmarks, a soak and short training runs. PLAN=repro: the reproduction runs
+# PLAN=plan (the default): PLAN=bench (the benchmarks before and after, the CUDA-only tests, the physics sweep),
+# then a soak beside short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one. PLAN=eval: evaluate.py on each task's
 # runs/<task>/<RUN>/exported/policy.pt (EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
-# (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar.
+# (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
+# several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
 # (git-ignored) on a later lease's start call, it spares that machine the first compile. benchmarks/precompile_cuda.py
 # writes the same parts on a machine without a GPU.
@@ -60,7 +62,7 @@ before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .
   [ -d .before/src ] && step "$name" "$limit" env PYTHONPATH="${SITE:-/tmp/site}:$PWD/.before/src" python ".before/$@"
 }
 
-plan() {
+bench() {  # the benchmarks, before and after, the CUDA-only tests and the physics sweep
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   cubins "before env_4096"  # the difference tells how many modules this machine compiled itself
   step env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200
@@ -77,6 +79,15 @@ plan() {
   step go2_train_4096 150 python benchmarks/train.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --iterations 6 \
     --warmup 2 --device cuda:0
   save_kernel_cache
+  step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
+  local option  # the physics sweep, each line beside the defaults of the same lease
+  for option in default tolerance=1e-4 solver=cg; do
+    step "sweep_${option/=/_}" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
+      $([ "$option" = default ] || echo --solver-option "$option")
+  done
+}
+
+short_runs() {  # the soak beside short training runs of both tasks
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
   step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN" &
@@ -86,13 +97,6 @@ plan() {
   step train_go2_flat $(limit "$GO2_MIN" 180) python train.py task=go2_flat train.log_dir="$S/logs" \
     train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   wait "$soak"
-  step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
-  local option  # the physics sweep, each line beside the defaults of the same lease
-  for option in default tolerance=1e-4 solver=cg; do
-    step "sweep_${option/=/_}" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
-      $([ "$option" = default ] || echo --solver-option "$option")
-  done
-  touch "$S/plan.done"
 }
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
@@ -111,7 +115,6 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
       train.max_iterations="$left" "${resume[@]}"
   done
-  touch "$S/plan.done"
 }
 
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
@@ -127,7 +130,6 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
         $(scenario_overrides "$scenario")
     done
   done
-  touch "$S/plan.done"
 }
 
 scenario_overrides() {  # base: the training object; sphere, strawberry, ...: an unseen object; push: extra 5.6 N pushes
@@ -242,16 +244,41 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
+PLANS="plan bench repro eval"
+
+check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
+  local name
+  [ -n "${PLAN:-plan}" ] || { echo "PLAN is empty; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2; }
+  for name in ${PLAN:-plan}; do
+    case " $PLANS " in
+      *" $name "*) ;;
+      *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
+    esac
+  done
+}
+
+run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short runs), then the mark wait_for looks for
+  local name
+  for name in ${PLAN:-plan}; do
+    case "$name" in
+      plan) bench; short_runs ;;
+      bench) bench ;;
+      repro) repro ;;
+      eval) evaluations ;;
+    esac
+  done
+  touch "$S/plan.done"
+}
+
 case "${1:-}" in
-  plan) plan ;;
-  repro) repro ;;
-  eval) evaluations ;;
+  run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
+    check_plans || exit 2
     rm -rf "$S" && mkdir -p "$S/repo"
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
-      bash benchmarks/gpu_suite.sh "${PLAN:-plan}" > "$S/plan.out" 2>&1 < /dev/null &)
+      bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
   wait) wait_for "${2:-500}"; collect ;;
   stop)

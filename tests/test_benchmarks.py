@@ -224,3 +224,25 @@ def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back
                             env={**os.environ, "RUN": "r0", "S": str(tmp_path / "s"), "OUT": str(tmp_path / "o")})
     assert sorted(path.name for path in run_dir.glob("model_*.pt")) == ["model_5.pt"]
     assert "tac_loco_model_10.pt is incomplete" in result.stderr
+
+
+@pytest.mark.parametrize(("plan", "bad"), [("bogus", "'bogus'"), ("bench repro evals", "'evals'")])
+def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": plan}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
+    assert "allowed: plan bench repro eval" in result.stderr and not (session / "repo").exists()
+
+
+def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp_path):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval eval", "TASKS": "no_task",
+           "RUN": "r0", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "60"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert "plan done" in result.stdout and (session / "plan.done").exists()
+    progress = (session / "progress.txt").read_text()
+    assert progress.count("no_task/r0: no runs/no_task/r0/exported/policy.pt to evaluate") == 2  # each plan ran
