@@ -9,9 +9,10 @@
 #
 # The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
-# step; stderr goes to $S/log.txt. Collecting copies into $OUT: results.jsonl, log.txt and, per training run,
-# <task>.tar (its stdout, events, exported policy, config) and its latest checkpoint without env state
-# (tac_loco.rl.slim), in 15 MiB parts when larger (cat <name>.part.* > <name>).
+# step; stderr goes to $S/log.txt. Collecting fills $OUT within one call's limits (8 files, 60 MiB), in order:
+# results.jsonl, log.txt, the evaluations, per training run (newest first) <task>.tar (its stdout, events, exported
+# policy, config) and its latest checkpoint without env state (tac_loco.rl.slim), files over 15 MiB in parts
+# (cat <name>.part.* > <name>); what does not fit is named in progress.txt and comes with a later call.
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
 # PLAN=plan (the default): PLAN=bench (the benchmarks before and after, the CUDA-only tests, the physics sweep),
 # then a soak beside short training runs. PLAN=repro: the reproduction runs
@@ -161,42 +162,56 @@ in_parts() {  # a file comes back only under 16 MiB: larger ones in 15 MiB parts
   if [ "$(stat -c %s "$1")" -gt $((15 * 1024 * 1024)) ]; then split -b 15M "$1" "$1.part." && rm "$1"; fi
 }
 
-collect() {  # results, log and, per training run, <task>.tar (stdout, events, export, config) and its latest checkpoint
-  cp "$S/results.jsonl" "$S/log.txt" "$OUT/" 2>/dev/null
-  if [ -d "$S/eval" ]; then
-    rm -f "$OUT"/eval.tar*
-    tar -cf "$OUT/eval.tar" -C "$S/eval" . && in_parts "$OUT/eval.tar"
+OUT_FILES=8 OUT_BYTES=$((60 * 1024 * 1024))  # what one call brings back (the tool: 8 files, 16 MiB each, 64 MiB)
+
+offer() {  # offer FILE...: move one item (a file or all its parts) into the staged $OUT if the whole of it fits
+  if [ $(($(find "$STAGE" -type f | wc -l) + $#)) -le $OUT_FILES ] \
+    && [ "$(du -cb "$STAGE" "$@" | tail -1 | cut -f1)" -le $OUT_BYTES ]; then
+    mv "$@" "$STAGE"/ && return 0
   fi
-  cat "$S/progress.txt" 2>/dev/null
-  if [ -f "$S/kernel_cache.tgz" ] && [ ! -f "$S/kernel_cache.sent" ] \
-    && [ "$(stat -c %s "$S/kernel_cache.tgz")" -le $((45 * 1024 * 1024)) ]; then
-    split -b 15M "$S/kernel_cache.tgz" "$OUT/kernel_cache.tgz.part." && touch "$S/kernel_cache.sent"
-  fi
-  local run_dir task latest slim
-  for run_dir in "$S"/logs/*/"$RUN"; do
-    [ -d "$run_dir" ] || continue
-    task=$(basename "$(dirname "$run_dir")")
-    [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$run_dir/train_stdout.log"
-    tar -cf "$OUT/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
-    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
-    [ -n "$latest" ] || continue
-    slim="$OUT/${task}_$latest"
-    rm -f "$OUT/${task}"_model_*  # an earlier collect's checkpoint: one per run comes back
-    python -m tac_loco.rl.slim "$run_dir/$latest" "$slim"
-    in_parts "$slim"
-  done
-  fit_file_limit
-  ls -la "$OUT"
+  echo "$(date +%T) held back for a later call (8 files, 60 MiB a call): $(basename -a "$@" | tr '\n' ' ')" \
+    >> "$S/progress.txt"
+  rm -f "$@"
+  return 1
 }
 
-fit_file_limit() {  # a call brings back at most 8 files: the kernel cache gives way (a later collect sends it)
-  if [ "$(find "$OUT" -type f | wc -l)" -gt 8 ] && ls "$OUT"/kernel_cache.tgz.part.* > /dev/null 2>&1; then
-    rm -f "$OUT"/kernel_cache.tgz.part.* "$S/kernel_cache.sent"
-    echo "$(date +%T) kernel cache held back: more than 8 files in \$OUT" >> "$S/progress.txt"
+runs_newest_first() {  # this RUN's run directories, the one with the most recently written file first
+  local run_dir
+  for run_dir in "$S"/logs/*/"$RUN"; do
+    [ -d "$run_dir" ] && echo "$(find "$run_dir" -type f -printf '%T@\n' | sort -n | tail -1) $run_dir"
+  done | sort -rn | cut -d' ' -f2
+}
+
+collect() {  # $OUT within the limits, in this order: results and log, evaluations, the training runs newest first
+  # (each its <task>.tar of stdout, events, export and config, and its latest checkpoint without env state), then the
+  # Warp kernel cache; an item that does not fit stays for a later call
+  local work=$S/collect STAGE=$S/collect/out run_dir task latest slim call
+  rm -rf "$work" && mkdir -p "$STAGE" "$work/items"
+  cp "$S/results.jsonl" "$S/log.txt" "$STAGE/" 2>/dev/null
+  if [ -d "$S/eval" ]; then
+    tar -cf "$work/items/eval.tar" -C "$S/eval" . && in_parts "$work/items/eval.tar"
+    offer "$work"/items/eval.tar*
   fi
-  local count
-  count=$(find "$OUT" -type f | wc -l)
-  [ "$count" -le 8 ] || echo "$(date +%T) WARNING: $count files in \$OUT, only 8 come back" >> "$S/progress.txt"
+  cat "$S/progress.txt" 2>/dev/null
+  for run_dir in $(runs_newest_first); do
+    task=$(basename "$(dirname "$run_dir")")
+    [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$run_dir/train_stdout.log"
+    tar -cf "$work/items/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
+    offer "$work/items/$task.tar" || continue
+    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    [ -n "$latest" ] || continue
+    slim="$work/items/${task}_$latest"
+    python -m tac_loco.rl.slim "$run_dir/$latest" "$slim" && in_parts "$slim" && offer "$slim"*
+  done
+  call=$(cat "$S/call" 2>/dev/null)
+  if [ -f "$S/kernel_cache.tgz" ] && [ "$(cat "$S/kernel_cache.sent" 2>/dev/null || echo "$call")" = "$call" ] \
+    && [ "$(stat -c %s "$S/kernel_cache.tgz")" -le $((45 * 1024 * 1024)) ]; then  # once, to every collect of one call
+    split -b 15M "$S/kernel_cache.tgz" "$work/items/kernel_cache.tgz.part." \
+      && offer "$work"/items/kernel_cache.tgz.part.* && echo "$call" > "$S/kernel_cache.sent"
+  fi
+  find "$OUT" -mindepth 1 -delete 2>/dev/null
+  mv "$STAGE"/* "$OUT"/ 2>/dev/null
+  ls -la "$OUT"
 }
 
 wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collecting every 120 s so that a call cut off
@@ -274,14 +289,15 @@ case "${1:-}" in
   run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     check_plans || exit 2
-    rm -rf "$S" && mkdir -p "$S/repo"
+    rm -rf "$S" && mkdir -p "$S/repo" && echo "$$" > "$S/call"
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
       bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;
-  wait) wait_for "${2:-500}"; collect ;;
+  wait) echo "$$" > "$S/call"; wait_for "${2:-500}"; collect ;;
   stop)
+    echo "$$" > "$S/call"
     # the python process itself (not the timeout wrapping it, which would add a SIGTERM: a second signal aborts)
     pkill -INT -f "^python train.py" && for _ in $(seq 60); do pgrep -f "^python train.py" >/dev/null || break; sleep 2; done
     collect ;;

@@ -6,6 +6,7 @@ import os
 import random
 import subprocess
 import tarfile
+import time
 from pathlib import Path
 
 import gymnasium
@@ -130,24 +131,46 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
     assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
 
 
-def test_gpu_suite_holds_the_kernel_cache_back_when_a_call_would_bring_more_than_eight_files(tmp_path):
-    session, out = tmp_path / "session", tmp_path / "out"
+def _suite_session(tmp_path, tasks: tuple[str, ...]):
+    """A session with results, a log, a 16 MiB kernel cache (two parts) and one run per task, the last newest."""
+    session = tmp_path / "session"
     (session / "logs").mkdir(parents=True)
     (session / "results.jsonl").write_text('{"step": "env_4096"}\n')
     (session / "log.txt").write_text("log\n")
-    (session / "kernel_cache.tgz").write_bytes(random.Random(0).randbytes(16 * 1024 * 1024))  # two parts
-    for task in ("tac_loco", "go2_flat", "tac_loco_proprio"):  # three tars and three checkpoints
+    (session / "kernel_cache.tgz").write_bytes(random.Random(0).randbytes(16 * 1024 * 1024))
+    for age, task in zip(range(len(tasks), 0, -1), tasks, strict=True):
         run_dir = session / "logs" / task / "r0"
         run_dir.mkdir(parents=True)
         torch.save({"actor_state_dict": {}, "iter": 3, "infos": {}}, run_dir / "model_3.pt")
+        os.utime(run_dir / "model_3.pt", (time.time() - 60 * age,) * 2)
+    return session
+
+
+def _collect(tmp_path, session) -> list[str]:
+    out = tmp_path / "out"
     env = {**os.environ, "S": str(session), "OUT": str(out), "RUN": "r0"}
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "wait", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    names = sorted(path.name for path in out.iterdir())
-    assert len(names) == 8 and not any(name.startswith("kernel_cache") for name in names)
+    return sorted(path.name for path in out.iterdir())
+
+
+def test_gpu_suite_brings_back_what_fits_newest_run_first_and_the_kernel_cache_last(tmp_path):
+    tasks = ("tac_loco", "go2_flat", "tac_loco_proprio", "tac_loco_no_force_reward")  # oldest to newest
+    session = _suite_session(tmp_path, tasks)
+    names = _collect(tmp_path, session)
+    runs = [f"{task}{end}" for task in tasks[1:] for end in (".tar", "_model_3.pt")]
+    kept = sorted(["log.txt", "results.jsonl", *runs])
+    assert names == kept  # eight files: the oldest run and the kernel cache wait for a later call
+    progress = (session / "progress.txt").read_text()
+    assert "tac_loco.tar" in progress and "kernel_cache.tgz.part.aa kernel_cache.tgz.part.ab" in progress
     assert not (session / "kernel_cache.sent").exists()  # the next collect offers the cache again
-    assert "kernel cache held back" in (session / "progress.txt").read_text()
+
+
+def test_gpu_suite_sends_the_kernel_cache_to_one_call_only(tmp_path):
+    session = _suite_session(tmp_path, ("tac_loco",))
+    assert "kernel_cache.tgz.part.ab" in _collect(tmp_path, session)
+    assert "kernel_cache.tgz.part.aa" not in _collect(tmp_path, session)  # a later call: sent already
 
 
 def test_precompile_packs_only_the_cuda_artifacts_in_parts(tmp_path, monkeypatch):
