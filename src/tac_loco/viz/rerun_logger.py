@@ -27,11 +27,12 @@ import numpy as np
 import rerun as rr
 import torch
 
+from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
 from tac_loco.robots.go2_wx250s import GRIPPER_JOINT
 from tac_loco.tactile import render_tactile_pair
-from tac_loco.tasks.tac_loco.mdp.observations import grasp_relative_velocity
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, grasp_relative_velocity, object_position_ee
 from tac_loco.utils.atomic import atomic_path
-from tac_loco.utils.math import frame_relative_position, quat_apply_inverse
+from tac_loco.utils.math import quat_apply_inverse
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -137,10 +138,8 @@ class RerunLogger:
     def _series(self) -> dict[str, torch.Tensor]:
         """The ``SERIES`` this scene has: the base's always, the EE's with an end effector, the grasp's with an
         object, pads and a gripper (the Go2-only task logs only the base)."""
-        env, data, sim = self.env, self.sim.data, self.sim
-        velocity_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, :3])
-        angular_body = quat_apply_inverse(data.root_pose[:, 3:7], data.root_vel[:, 3:6])
-        series = {"base_velocity/x": velocity_body[:, 0], "base_velocity/yaw": angular_body[:, 2]}
+        env, sim = self.env, self.sim
+        series = {"base_velocity/x": base_lin_vel(env)[:, 0], "base_velocity/yaw": base_ang_vel(env)[:, 2]}
         commands = env.command_manager.term_names
         if "base_velocity" in commands:
             command = env.command_manager.get_command("base_velocity")
@@ -156,7 +155,7 @@ class RerunLogger:
         """The EE in the body frame and its reference; the gripper, the pads and the object where the scene has them."""
         env, data, sim = self.env, self.sim.data, self.sim
         ee_pose = data.body_pose[:, sim.ee_body]
-        ee_body = frame_relative_position(data.root_pose, ee_pose[:, :3])
+        ee_body = ee_position_b(env)
         series = {"ee/x": ee_body[:, 0], "ee/y": ee_body[:, 1], "ee/z": ee_body[:, 2]}
         if "ee_position" in env.command_manager.term_names:
             reference = env.command_manager.get_command("ee_position")
@@ -169,7 +168,7 @@ class RerunLogger:
             pad_local = quat_apply_inverse(ee_pose[:, None, 3:7].expand(-1, 2, -1), contacts.group("pads"))
             series["grasp_force/left"], series["grasp_force/right"] = pad_local[:, 0, 1].abs(), pad_local[:, 1, 1].abs()
         if sim.object_body is not None:
-            series["object_ee/distance"] = frame_relative_position(ee_pose, data.object_pose[:, :3]).norm(dim=1)
+            series["object_ee/distance"] = object_position_ee(env).norm(dim=1)
             series["object_ee/relative_speed"] = grasp_relative_velocity(env).norm(dim=1)  # as the slip reward reads it
         if self._pull is not None:
             series["external_force/magnitude"] = self._pull.force.norm(dim=1)

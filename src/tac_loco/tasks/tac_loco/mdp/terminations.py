@@ -15,9 +15,8 @@ import torch
 
 from tac_loco.envs.mdp.observations import projected_gravity
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS, GRIPPER_JOINT
-from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, object_position_ee
 from tac_loco.utils.masked import assign_where, masked_mean
-from tac_loco.utils.math import frame_relative_position
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
@@ -75,7 +74,7 @@ class GraspMonitor:
         command_name: str = "ee_position",
     ) -> torch.Tensor:
         data = env.sim.data
-        offset = frame_relative_position(data.body_pose[:, env.sim.ee_body], data.object_pose[:, :3])
+        offset = object_position_ee(env)
         newly_lost = ~self.lost & (offset.norm(dim=1) > loss_distance)
         trajectory = env.command_manager.get_term(command_name)
         progress = trajectory.progress
