@@ -11,6 +11,9 @@ counted at their caller. Each one stops the host from queueing work ahead of the
 ``torch_ops_per_step`` counts the torch ops one env step dispatches that launch a kernel (views and bare allocations
 left out), on the masked reset path that CUDA always takes: on the GPU the managers' time grows with this count
 (4.3-4.7 us an op on an H100 at 4096 envs, docs/benchmarks.md), so it is measured on the CPU too.
+With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
+(``tac_loco.utils.cuda_graph``: managers and physics in one graph) and replayed, after the eager loops, in the same
+process; ``graph_physics_share`` is its time's share that physics alone takes.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.tasks import STAND_TASK_ID
+from tac_loco.utils.cuda_graph import CapturedGraph
 
 
 def _timed(function: Callable[[], object], steps: int, device: str) -> float:
@@ -110,6 +114,11 @@ def _torch_ops_per_step(env: ManagerBasedRlEnv, actions: torch.Tensor) -> int:
     return counter.count
 
 
+def _env_state(env: ManagerBasedRlEnv) -> dict[str, object]:
+    """The objects whose state a captured env step carries from one replay to the next."""
+    return {"env": env, "sim": env.sim, "sensors": env.sim.sensors}
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--num-envs", type=int, default=4)
@@ -117,7 +126,10 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--steps", type=int, default=200, help="timed control steps of each loop")
     parser.add_argument("--warmup", type=int, default=20, help="untimed steps first (graph capture, allocator)")
     parser.add_argument("--task", default=STAND_TASK_ID)
+    parser.add_argument("--cuda-graph", action="store_true", help="also time the env step replayed as a CUDA graph")
     args = parser.parse_args(argv)
+    if args.cuda_graph and not args.device.startswith("cuda"):
+        parser.error(f"--cuda-graph needs a CUDA --device, got {args.device!r}")
 
     with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
@@ -131,6 +143,10 @@ def main(argv: list[str] | None = None) -> dict:
         physics_s = _timed(env.sim.step, args.steps, args.device)
         syncs = _host_syncs(lambda: env.step(actions), args.device)
         torch_ops = _torch_ops_per_step(env, actions)
+        if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
+            graphed = CapturedGraph(lambda: env.step(actions), args.device, lambda: _env_state(env))
+            _timed(graphed, args.warmup, args.device)
+            graph_s = _timed(graphed, args.steps, args.device)
     result = {
         "task": args.task,
         "num_envs": args.num_envs,
@@ -145,6 +161,10 @@ def main(argv: list[str] | None = None) -> dict:
         "host_syncs": syncs,
         "torch_ops_per_step": torch_ops,
     }
+    if args.cuda_graph:
+        result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
+        result["graph_physics_share"] = round(physics_s / graph_s, 4)
+        result["graph_restored_state"] = len(graphed.restored)
     print(json.dumps(result))
     return result
 

@@ -21,6 +21,10 @@
 # runs/<task>/<RUN>/exported/policy.pt (EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
+# PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
+# (eager and replayed env step in one process) and train.py eager beside --cuda-graph, both tasks; when its tests
+# and the graphed training benchmark pass, a later repro in the same plan trains with train.cuda_graph=true
+# (CUDA_GRAPH=auto, the default; true or false force it).
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
 # (git-ignored) on a later lease's start call, it spares that machine the first compile. benchmarks/precompile_cuda.py
 # writes the same parts on a machine without a GPU.
@@ -33,11 +37,12 @@ GO2_MIN=${GO2_MIN:-2}
 REPRO_MIN=${REPRO_MIN:-8}
 EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
+CUDA_GRAPH=${CUDA_GRAPH:-auto}
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
-export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan's process
+export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN CUDA_GRAPH  # to the plan
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -88,6 +93,36 @@ bench() {  # the benchmarks, before and after, the CUDA-only tests and the physi
   done
 }
 
+graph() {  # the captured CUDA graphs: their tests, then each benchmark eager and replayed
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  local tests_rc train_rc
+  step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_sync_free.py
+  tests_rc=$(tail -1 "$S/results.jsonl" | python -c "import json, sys; print(json.load(sys.stdin)['rc'])")
+  step graph_env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 --cuda-graph
+  step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
+  step graph_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
+    --cuda-graph
+  train_rc=$(tail -1 "$S/results.jsonl" | python -c "import json, sys; print(json.load(sys.stdin)['rc'])")
+  save_kernel_cache
+  step graph_train_16384 200 python benchmarks/train.py --num-envs 16384 --iterations 3 --warmup 2 --device cuda:0 \
+    --cuda-graph
+  step go2_graph_env_4096 240 python benchmarks/env.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --device cuda:0 \
+    --steps 200 --cuda-graph
+  step go2_graph_train_4096 200 python benchmarks/train.py --task TacLoco-Go2-Flat-v0 --num-envs 4096 --iterations 6 \
+    --warmup 2 --device cuda:0 --cuda-graph
+  if [ "$tests_rc" = 0 ] && [ "$train_rc" = 0 ]; then touch "$S/graph.ok"; fi
+  echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
+}
+
+graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when this plan's graph steps passed
+  case "$CUDA_GRAPH" in
+    true) echo "train.cuda_graph=true" ;;
+    false) echo "train.cuda_graph=false" ;;
+    auto) if [ -f "$S/graph.ok" ]; then echo "train.cuda_graph=true"; else echo "train.cuda_graph=false"; fi ;;
+    *) echo "CUDA_GRAPH=$CUDA_GRAPH: allowed auto, true, false" >&2; return 2 ;;
+  esac
+}
+
 short_runs() {  # the soak beside short training runs of both tasks
   # the soak shares the GPU with the training runs: its wall time is no benchmark, and the GPU has room for both
   step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
@@ -101,7 +136,8 @@ short_runs() {  # the soak beside short training runs of both tasks
 }
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
-  local task latest resume total left
+  local task latest resume total left graph_flag
+  graph_flag=$(graph_override) || return 2
   total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
   for task in $TASKS; do
     resume=() left=$total
@@ -114,7 +150,7 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
     fi
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
-      train.max_iterations="$left" "${resume[@]}"
+      train.max_iterations="$left" "$graph_flag" "${resume[@]}"
   done
 }
 
@@ -259,7 +295,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench repro eval"
+PLANS="plan bench graph repro eval"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -270,6 +306,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
+  graph_override > /dev/null
 }
 
 run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short runs), then the mark wait_for looks for
@@ -278,6 +315,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
     case "$name" in
       plan) bench; short_runs ;;
       bench) bench ;;
+      graph) graph ;;
       repro) repro ;;
       eval) evaluations ;;
     esac

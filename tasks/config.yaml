@@ -36,6 +36,7 @@ train:
   export: ${oc.select:task.export,true}  # write policy.pt / .onnx / .json next to the last checkpoint (a task file may say no)
   print_model: false      # print the actor and critic modules at start-up
   tf32: false             # TF32 matmuls on CUDA (faster PPO update, ~1e-3 relative matmul error)
+  cuda_graph: false       # CUDA only: replay each rollout (policy, env steps, storage) as one captured CUDA graph
 
 eval:
   policy: zero            # zero, random, or a checkpoint / exported TorchScript path

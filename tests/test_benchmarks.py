@@ -256,7 +256,16 @@ def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, pl
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench repro eval" in result.stderr and not (session / "repo").exists()
+    assert "allowed: plan bench graph repro eval" in result.stderr and not (session / "repo").exists()
+
+
+def test_gpu_suite_refuses_an_unknown_cuda_graph_setting_before_starting_anything(tmp_path):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graph repro", "CUDA_GRAPH": "yes"}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 2 and "CUDA_GRAPH=yes: allowed auto, true, false" in result.stderr
+    assert not (session / "repo").exists()
 
 
 def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp_path):

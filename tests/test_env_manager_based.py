@@ -32,6 +32,8 @@ from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 TRACE: list[str] = []
 STEP_WITH_RESET = ["actions", "sim.step", "terminations", "rewards", "curriculum", "event.reset", "sim.reset"]
 STEP_WITH_RESET += ["command.resample", "command.update", "event.interval", "observations"]
+MASKED_STEP = [*STEP_WITH_RESET[:8], "command.resample", *STEP_WITH_RESET[8:]]
+"""Without host checks the command timers resample too (masked), at every step: the same work each step."""
 
 
 class TracedSim(FakeSimulation):
@@ -111,13 +113,14 @@ def test_step_order():
 
 
 def test_step_order_without_host_checks_resets_on_every_step():
-    """The CUDA path: no host check skips the reset, which runs for an all-False mask too (changing nothing)."""
+    """The CUDA path: no host check skips the reset or the timers' resampling, which run for all-False masks too
+    (changing nothing)."""
     env = ManagerBasedRlEnv(traced_cfg(), sim=TracedSim(2))
     env.host_checks = False
     for _ in range(2):
         TRACE.clear()
         env.step(zero_actions(env))
-        assert TRACE == STEP_WITH_RESET
+        assert TRACE == MASKED_STEP
     assert env.episode_length_buf.tolist() == [1, 2]
 
 

@@ -108,7 +108,9 @@ def test_uniform_velocity_command_in_range_and_observed():
 
 
 @pytest.mark.parametrize("host_checks", [True, False], ids=["host_checked", "masked"])
-def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch, host_checks):
+def test_timers_count_on_the_device_and_the_masked_path_resamples_every_step(monkeypatch, host_checks):
+    """The masked path launches the same work at every step (what a captured CUDA graph replays); the host-checked
+    path resamples only when a timer ran out. Both follow ``env.step_count``."""
     env = build({"count": CommandTermCfg(func=CountingCommand, resampling_time_range=(0.1, 0.2))},
                 episode_length_s=10.0)
     env.host_checks = host_checks
@@ -118,10 +120,13 @@ def test_timer_check_skips_the_device_until_a_term_can_be_due(monkeypatch, host_
     monkeypatch.setattr(CommandManager, "_resample", lambda *a: checks.append(1) or original(*a))
     for _ in range(20):
         env.step(zero_actions(env))
-        assert manager._earliest_due["count"] <= int(manager._due_step["count"].min())
+    assert int(env.step_count) == env.common_step_counter == 20
+    assert (manager._due_step["count"] > env.step_count).all()  # every timer was restarted when it ran out
     command = manager.get_command("count")
     assert (command[:, 0] >= 1 + 20 // 10).all()  # resampled every 5-10 steps
     # The masked path also resamples at every step's reset (all-False masks here: no episode ends).
     timer_checks = sum(checks) - (0 if host_checks else 20)
-    # The first timer can be due at step 4 (0.1 s at dt 0.02, less one for float32 draws): no check before it.
-    assert 0 < timer_checks <= 20 - 3
+    if host_checks:  # the first timer can be due at step 4 (0.1 s at dt 0.02, less one for float32 draws)
+        assert 0 < timer_checks <= 20 - 3
+    else:
+        assert timer_checks == 20

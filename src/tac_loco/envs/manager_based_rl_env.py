@@ -65,6 +65,9 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.max_episode_length = math.ceil(cfg.episode_length_s / self.step_dt - 1e-6)
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.common_step_counter = 0
+        self.step_count = torch.zeros((), dtype=torch.long, device=self.device)
+        """``common_step_counter`` on the device, advanced in place: what the command and event timers compare with,
+        so a step captured as a CUDA graph counts on in every replay (a Python number would stay as captured)."""
         self.host_checks: bool = torch.device(self.device).type == "cpu"
         """Whether the host may read device values to skip idle work (no env done, no timer due). True on the CPU,
         where such a read is free; False on CUDA, where it would stall the GPU queue: every step then runs the
@@ -154,6 +157,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.state_cache.clear()
         self.episode_length_buf += 1
         self.common_step_counter += 1
+        self.step_count += 1
 
         nonfinite = self.sim.nonfinite_envs()
         nonfinite_action = self.action_manager.nonfinite

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -73,29 +72,19 @@ class CommandManager(ManagerBase):
         self._due_step = {
             term.name: torch.zeros(env.num_envs, dtype=torch.long, device=env.device) for term in self._terms
         }
-        self._earliest_due: dict[str, float] = {term.name: math.inf for term in self._terms}
-        """Host-side lower bound of each term's due steps: below it no env is due and ``compute`` skips the timer
-        check. Kept from host knowledge alone (the shortest timer of each resampling; no timer runs before the
-        env's first reset), since reading the due steps back would make the host wait for the GPU."""
 
     def get_command(self, name: str) -> torch.Tensor:
         return self.get_term(name).command
 
     def compute(self) -> None:
-        """Resample the envs whose timer ran out (masked), then advance every command by one step."""
-        counter = self._env.common_step_counter
+        """Resample the envs whose timer ran out (masked), then advance every command by one step.
+
+        Without host checks (CUDA) every term resamples on every step, masked: the same work at every step, so the
+        step can be captured as a CUDA graph (the timers count on the device, ``env.step_count``)."""
         for term in self._terms:
-            if counter >= self._earliest_due[term.name]:
-                due = self._due_step[term.name]
-                due_mask = due <= counter
-                if not self._env.host_checks:
-                    self._resample(term, due_mask)
-                    # Every env is due after this step at the earliest; no tighter bound is known without a read.
-                    self._earliest_due[term.name] = max(self._earliest_due[term.name], counter + 1)
-                else:
-                    if due_mask.any():
-                        self._resample(term, due_mask)
-                    self._earliest_due[term.name] = int(due.min())
+            due_mask = self._due_step[term.name] <= self._env.step_count
+            if not self._env.host_checks or due_mask.any():
+                self._resample(term, due_mask)
             term.invoke("update")
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
@@ -111,8 +100,5 @@ class CommandManager(ManagerBase):
         seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*term.cfg.resampling_time_range)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
         due = self._due_step[term.name]
-        torch.where(env_mask, self._env.common_step_counter + steps, due, out=due)
-        fewest_steps = max(round(term.cfg.resampling_time_range[0] / self._env.step_dt) - 1, 1)  # float32 draws
-        bound = self._env.common_step_counter + fewest_steps
-        self._earliest_due[term.name] = min(self._earliest_due[term.name], bound)
+        torch.where(env_mask, self._env.step_count + steps, due, out=due)
         term(env_mask)

@@ -88,7 +88,7 @@ class EventManager(ManagerBase):
         have changed). Without host checks (CUDA) every interval term runs on every step, masked."""
         applied = False
         for term in self.terms_by_mode["interval"]:
-            due = self._due_step[term.name] <= self._env.common_step_counter
+            due = self._due_step[term.name] <= self._env.step_count
             if self._env.host_checks and not due.any():
                 continue
             term(self._env, due)
@@ -127,4 +127,4 @@ class EventManager(ManagerBase):
         seconds = torch.empty(self._env.num_envs, device=env_mask.device).uniform_(*interval)
         steps = (seconds / self._env.step_dt).round().clamp(min=1).long()
         due = self._due_step[term.name]
-        torch.where(env_mask, self._env.common_step_counter + steps, due, out=due)
+        torch.where(env_mask, self._env.step_count + steps, due, out=due)

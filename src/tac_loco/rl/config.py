@@ -35,6 +35,7 @@ def runner_settings(
     logger: str = "tensorboard",
     print_model: bool = False,
     tf32: bool = False,
+    cuda_graph: bool = False,
 ) -> dict[str, Any]:
     """The keys of an rsl_rl train config that describe the run rather than the learner (shared by every task's
     learner-config factory; ``train.py`` sets them from ``train.*``)."""
@@ -49,6 +50,7 @@ def runner_settings(
         "check_for_nan": True,
         "print_model": print_model,
         "tf32": tf32,
+        "cuda_graph": cuda_graph,
     }
 
 
@@ -71,6 +73,7 @@ def tac_loco_train_cfg(
     logger: str = "tensorboard",
     print_model: bool = False,
     tf32: bool = False,
+    cuda_graph: bool = False,
 ) -> dict[str, Any]:
     """A fresh train-config dict for ``OnPolicyRunner(env, cfg, log_dir, device)``.
 
@@ -78,7 +81,8 @@ def tac_loco_train_cfg(
     variants); ``gripper=False`` gives the manipulation head 6 outputs (fixed-gripper variant, 18 actions).
     ``max_iterations`` is for the caller's ``runner.learn``; rsl_rl's runner does not read it. ``print_model``
     prints the actor and critic when the algorithm is built; ``tf32`` lets ``TacLocoRunner`` turn on TF32 matmuls
-    on CUDA (faster updates at about 1e-3 relative error in each matmul).
+    on CUDA (faster updates at about 1e-3 relative error in each matmul); ``cuda_graph`` has it replay each rollout
+    as one captured CUDA graph (``TacLocoRunner._collect``).
     """
     tactile_groups = ["tactile"] if tactile else []
     obs_groups = {
@@ -98,6 +102,7 @@ def tac_loco_train_cfg(
         logger=logger,
         print_model=print_model,
         tf32=tf32,
+        cuda_graph=cuda_graph,
     )
     return {
         **run,

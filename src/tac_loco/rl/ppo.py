@@ -137,6 +137,12 @@ class TwoStreamPPO(PPO):
     def is_adaptation_iteration(self) -> bool:
         return self.adaptation_interval > 0 and self.num_updates % self.adaptation_interval == 0
 
+    @property
+    def rollout_variant(self) -> bool:
+        """The host-side branch ``act`` takes this iteration (the environment latent's source); the runner keeps
+        one captured rollout per value."""
+        return self.is_adaptation_iteration
+
     def act(self, obs: TensorDict) -> torch.Tensor:
         self._raw_actor.use_privileged_latent = not self.is_adaptation_iteration
         t = self.transition

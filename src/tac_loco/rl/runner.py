@@ -1,6 +1,7 @@
-"""``OnPolicyRunner`` with a rollout loop free of host syncs, atomic and safely loaded checkpoints, a clean stop on
-SIGINT / SIGTERM or a time budget, and final checkpoints that carry the resolved config and the env's full state,
-so ``resume`` continues bit for bit: a 2-iteration run resumed for 1 ends with the parameters of a 3-iteration run.
+"""``OnPolicyRunner`` with a rollout loop free of host syncs (optionally replayed as one CUDA graph), atomic and
+safely loaded checkpoints, a clean stop on SIGINT / SIGTERM or a time budget, and final checkpoints that carry the
+resolved config and the env's full state, so ``resume`` continues bit for bit: a 2-iteration run resumed for 1 ends
+with the parameters of a 3-iteration run.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from tac_loco.launch import torchrun_ranks
 from tac_loco.rl.checkpoint import load_checkpoint
 from tac_loco.rl.logger import DeviceLogger
 from tac_loco.utils.atomic import atomic_torch_save
+from tac_loco.utils.cuda_graph import CapturedGraph
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -39,6 +41,8 @@ class TacLocoRunner(OnPolicyRunner):
     current_learning_iteration: int  # set by rsl_rl's constructor
 
     def __init__(self, env, train_cfg: dict, log_dir: str | None, device: str, run_config: dict[str, Any]) -> None:
+        if train_cfg.get("cuda_graph", False) and torch.device(device).type != "cuda":
+            raise ValueError(f"cuda_graph=true (train.cuda_graph) needs a CUDA device, got device={device!r}")
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         if self.cfg.get("tf32", False) and str(device).startswith("cuda"):
             torch.backends.cuda.matmul.allow_tf32 = True
@@ -63,6 +67,10 @@ class TacLocoRunner(OnPolicyRunner):
         """The path of the last checkpoint written (on rank 0; None elsewhere or before any save)."""
         self.iteration_times: list[tuple[float, float]] = []
         """(collection, learning) seconds of each iteration of the last ``learn`` call."""
+        self.rollout_graphs: dict[Any, CapturedGraph[tuple[TensorDict, torch.Tensor | None]]] = {}
+        """With ``cuda_graph``: the captured rollout per ``rollout_variant`` of the algorithm (the host-side branch
+        its ``act`` takes in an iteration, e.g. TwoStreamPPO's adaptation iterations), captured on first use."""
+        self._eager_rollouts = 0
 
     def learn(
         self, num_learning_iterations: int, init_at_random_ep_len: bool = False, max_seconds: float | None = None
@@ -97,25 +105,17 @@ class TacLocoRunner(OnPolicyRunner):
                 for it in range(start_it, total_it):
                     start = time.time()
                     with torch.inference_mode():
-                        nan_found = None
-                        for _ in range(self.cfg["num_steps_per_env"]):
-                            actions = self.alg.act(obs)
-                            obs, rewards, dones, extras = self.env.step(actions.to(self.env.device))
-                            if check_for_nan:
-                                found = _nan_flags(obs, rewards, dones)
-                                nan_found = found if nan_found is None else nan_found | found
-                            obs, rewards, dones = (obs.to(self.device), rewards.to(self.device), dones.to(self.device))
-                            self.alg.process_env_step(obs, rewards, dones, extras)
-                            self.logger.process_env_step(rewards, dones, extras, None)
+                        obs, nan_found = self._collect(obs, check_for_nan)
                         if nan_found is not None:
-                            _raise_on_nan(nan_found, list(obs.keys()))
+                            _raise_on_nan(nan_found, list(map(str, obs.keys())))
                         elif str(self.device).startswith("cuda"):
                             torch.cuda.synchronize(self.device)  # the collection time is the GPU's, not the queue's
                         stop = time.time()
                         collect_time = stop - start
                         start = stop
                         self.alg.compute_returns(obs)
-                    loss_dict = self.alg.update()
+                    with _tensors_kept_in_place(*self._learner_modules()):
+                        loss_dict = self.alg.update()
                     stop = time.time()
                     learn_time = stop - start
                     self.current_learning_iteration = it
@@ -143,6 +143,52 @@ class TacLocoRunner(OnPolicyRunner):
                 self.logger.stop_logging_writer()
         finally:
             self._learning_until = None
+
+    def _rollout(self, obs: TensorDict, check_for_nan: bool) -> tuple[TensorDict, torch.Tensor | None]:
+        """``num_steps_per_env`` env steps into the storage and the logger; returns the last observations and, with
+        ``check_for_nan``, the (G + 2,) flags of where a NaN appeared (``_nan_flags``, or-ed over the steps)."""
+        nan_found = None
+        for _ in range(self.cfg["num_steps_per_env"]):
+            actions = self.alg.act(obs)
+            obs, rewards, dones, extras = self.env.step(actions.to(self.env.device))
+            if check_for_nan:
+                found = _nan_flags(obs, rewards, dones)
+                nan_found = found if nan_found is None else nan_found | found
+            obs, rewards, dones = (obs.to(self.device), rewards.to(self.device), dones.to(self.device))
+            self.alg.process_env_step(obs, rewards, dones, extras)
+            self.logger.process_env_step(rewards, dones, extras, None)
+        return obs, nan_found
+
+    def _collect(self, obs: TensorDict, check_for_nan: bool) -> tuple[TensorDict, torch.Tensor | None]:
+        """One rollout: eager, or with ``cuda_graph`` a replay of the rollout captured for this iteration's variant.
+
+        The first rollout of the runner is eager (it loads every kernel and builds the lazily made buffers, which a
+        capture cannot). A capture records without running, so the host-side counters it advanced are put back, and
+        each replay advances ``env.common_step_counter`` as an eager rollout would."""
+        if not self.cfg.get("cuda_graph", False) or self._eager_rollouts == 0:
+            self._eager_rollouts += 1
+            return self._rollout(obs, check_for_nan)
+        steps = self.cfg["num_steps_per_env"]
+        variant = getattr(self.alg, "rollout_variant", None)
+        graph = self.rollout_graphs.get(variant)
+        if graph is None:
+            graph = self.rollout_graphs[variant] = CapturedGraph(
+                lambda: self._rollout(self.env.get_observations(), check_for_nan), str(self.device), self._graph_state
+            )
+        counter = self.env.common_step_counter
+        outputs = graph()
+        self.env.common_step_counter = counter + steps
+        self.alg.storage.step = steps
+        return outputs
+
+    def _graph_state(self) -> dict[str, Any]:
+        """The objects whose state a captured rollout carries from one replay to the next (``CapturedGraph``)."""
+        return {"env": self.env, "sim": self.env.sim, "sensors": self.env.sim.sensors, "alg": self.alg,
+                "logger": self.logger}
+
+    def _learner_modules(self) -> list[torch.nn.Module]:
+        """The actor and the critic (rsl_rl's PPO and TwoStreamPPO hold both)."""
+        return [module for module in (self.alg.actor, self.alg.critic) if isinstance(module, torch.nn.Module)]
 
     def _configure_multi_gpu(self) -> None:
         """rsl_rl's rank set-up (NCCL, one GPU per rank) on CUDA; on the CPU the same ranks over gloo, so
@@ -268,6 +314,27 @@ def _raise_on_nan(found: torch.Tensor, groups: list[str]) -> None:
     for source, flag in zip([*groups, "rewards", "dones"], flags, strict=True):
         if flag:
             raise ValueError(NAN_MESSAGES.get(source) or _observation_nan_message(source))
+
+
+@contextlib.contextmanager
+def _tensors_kept_in_place(*modules: torch.nn.Module) -> Iterator[None]:
+    """During the block, a buffer that a module rebinds to a new tensor is afterwards copied into its old tensor and
+    bound again: rsl_rl's ``EmpiricalNormalization.update`` assigns a new ``_std``, and a captured rollout reads the
+    old one's memory."""
+    kept = [
+        (module, name, tensor)
+        for root in modules
+        for module in root.modules()
+        for name, tensor in module._buffers.items()
+        if tensor is not None
+    ]
+    yield
+    with torch.no_grad():
+        for module, name, tensor in kept:
+            current = module._buffers[name]
+            if current is not tensor and current is not None:
+                tensor.copy_(current)
+                module._buffers[name] = tensor
 
 
 @contextlib.contextmanager

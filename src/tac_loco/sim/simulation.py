@@ -301,10 +301,13 @@ class Simulation:
             self.state, self._next_state = self._next_state, self.state
 
     def step(self) -> None:
-        """Advance one control step (``decimation`` physics substeps)."""
+        """Advance one control step (``decimation`` physics substeps).
+
+        Inside a capture that includes this step (``tac_loco.utils.cuda_graph``) the substeps launch eagerly and
+        become part of that graph: a Warp graph cannot be launched while a stream is capturing."""
         self.apply_model_changes()
         self._sync_targets()
-        if not self.cfg.physics.use_graph:
+        if not self.cfg.physics.use_graph or wp.get_device(self.device).is_capturing:
             self._simulate()
         else:
             if self._graph is None:

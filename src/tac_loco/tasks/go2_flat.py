@@ -115,10 +115,11 @@ def go2_flat_rl_cfg(
     logger: str = "tensorboard",
     print_model: bool = False,
     tf32: bool = False,
+    cuda_graph: bool = False,
 ) -> dict[str, Any]:
     """Plain rsl_rl PPO with MLP actor and critic (Isaac Lab's ``UnitreeGo2FlatPPORunnerCfg`` sizes and
     hyperparameters); ``env_cfg`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
-    and ``tf32`` as in ``tac_loco_train_cfg``."""
+    ``tf32`` and ``cuda_graph`` as in ``tac_loco_train_cfg``."""
     # lazily: registering task ids must not import the learner
     from tac_loco.rl.config import PPO_HYPERPARAMETERS, runner_settings
 
@@ -131,6 +132,7 @@ def go2_flat_rl_cfg(
         logger=logger,
         print_model=print_model,
         tf32=tf32,
+        cuda_graph=cuda_graph,
     )
     return {
         **run,

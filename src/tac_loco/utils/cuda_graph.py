@@ -1,0 +1,151 @@
+"""Capture a function of torch and Warp work once as a single CUDA graph and replay it.
+
+Launching kernels one by one costs the host a few microseconds each: about 4.5 us per torch op on an H100 here
+(docs/benchmarks.md), 600-700 ops per env step of the tactile task and a few hundred more for the policy and the
+rollout storage. A replayed graph launches all of them in one call. The function must be free of host syncs and of
+host decisions that depend on device values (the env step is, on CUDA: ``host_checks`` off); whatever the host
+decides during capture (which branch, which Python number) is frozen into the graph.
+
+Warp joins the capture the way Warp's PyTorch interop documents: both frameworks launch on one non-default torch
+stream, and ``wp.capture_begin(external=True)`` tells Warp a capture is running, so code that checks
+``device.is_capturing`` (Newton's solver, our ``Simulation.step``) takes its capture-safe path. A Warp graph cannot
+be launched inside another capture, so ``Simulation.step`` runs its substeps eagerly while capturing and they become
+part of this graph.
+
+Persistent state must keep its memory: a replay reads and writes the addresses seen during capture. Code that
+rebinds state to a new tensor each step (``self.buf = torch.cat(...)``) would leave the next replay reading the
+stale one. ``capture`` therefore walks the given state roots before and after the function and, still inside the
+capture, copies every rebound tensor back into the tensor it replaced and restores that binding; a rebound tensor
+of another shape or dtype is an error naming its path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, MutableMapping
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+import torch
+from tensordict import TensorDict
+
+T = TypeVar("T")
+STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer"})
+"""Attributes ``state_leaves`` does not follow: back-references (walked from their own root), configs, caches that
+every step empties, the tensorboard writer."""
+
+
+@dataclass(frozen=True)
+class StateLeaf:
+    """A tensor reachable from a state root: ``owner[key]`` (a mapping or list) or ``owner.key`` (an object)."""
+
+    owner: Any
+    key: Any
+    tensor: torch.Tensor
+
+    def rebind(self, tensor: torch.Tensor) -> None:
+        if isinstance(self.owner, MutableMapping | TensorDict | list):
+            self.owner[self.key] = tensor
+        else:
+            setattr(self.owner, self.key, tensor)
+
+
+def state_leaves(roots: Mapping[str, Any]) -> dict[str, StateLeaf]:
+    """Every tensor reachable from ``roots`` (name -> object) through tac-loco objects, dicts, TensorDicts and lists,
+    by path (``env.obs_buf.policy``). Objects of other packages (torch modules, rsl_rl's helpers) are leaves' owners
+    only where a tac-loco object holds them in a plain attribute; their insides are not walked."""
+    found: dict[str, StateLeaf] = {}
+    seen: set[int] = set()
+
+    def visit(obj: Any, path: str) -> None:
+        if id(obj) in seen:
+            return
+        seen.add(id(obj))
+        if isinstance(obj, Mapping | TensorDict):
+            items = list(obj.items())
+        elif isinstance(obj, list | tuple):
+            items = list(enumerate(obj))
+        elif type(obj).__module__.startswith("tac_loco") and hasattr(obj, "__dict__"):
+            items = [(key, value) for key, value in vars(obj).items() if key not in STATE_SKIPPED_KEYS]
+        else:
+            return
+        for key, value in items:
+            child = f"{path}.{key}"
+            if isinstance(value, torch.Tensor):
+                found[child] = StateLeaf(obj, key, value)
+            else:
+                visit(value, child)
+
+    for name, root in roots.items():
+        visit(root, name)
+    return found
+
+
+def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, StateLeaf]) -> list[str]:
+    """Copy each tensor that replaced one of ``before`` into the old tensor and bind the old one again; returns the
+    paths restored. Inside a capture the copies are part of the graph, so every replay ends with the state in the
+    tensors the next replay reads."""
+    restored = []
+    for path, new in after.items():
+        old = before.get(path)
+        if old is None or new.tensor is old.tensor:
+            continue
+        if new.tensor.shape != old.tensor.shape or new.tensor.dtype != old.tensor.dtype:
+            raise RuntimeError(
+                f"{path} changed from {old.tensor.dtype} {tuple(old.tensor.shape)} to {new.tensor.dtype} "
+                f"{tuple(new.tensor.shape)} inside a captured CUDA graph; state that a graph replays must keep its "
+                "shape and dtype"
+            )
+        if isinstance(new.owner, tuple):
+            raise RuntimeError(f"{path} was rebound inside a tuple, which cannot be restored after graph capture")
+        old.tensor.copy_(new.tensor)
+        new.rebind(old.tensor)
+        restored.append(path)
+    return restored
+
+
+class CapturedGraph(Generic[T]):
+    """``fn()`` captured on its first call and replayed on every call after; returns ``fn``'s outputs, the same
+    tensors each time (overwritten by every replay).
+
+    ``state_roots`` gives the objects whose rebound tensors are restored (see the module docstring); it is called at
+    capture time, so it sees the objects of then. ``restored`` lists the paths that needed it.
+    """
+
+    def __init__(self, fn: Callable[[], T], device: str, state_roots: Callable[[], Mapping[str, Any]]) -> None:
+        if torch.device(device).type != "cuda":
+            raise ValueError(f"CUDA graphs need a CUDA device, got device={device!r}")
+        self._fn = fn
+        self.device = torch.device(device)
+        self._state_roots = state_roots
+        self._graph: torch.cuda.CUDAGraph | None = None
+        self._outputs: T | None = None
+        self.restored: list[str] = []
+
+    @property
+    def captured(self) -> bool:
+        return self._graph is not None
+
+    def __call__(self) -> T:
+        if self._graph is None:
+            self._capture()
+        assert self._graph is not None
+        self._graph.replay()
+        return self._outputs  # type: ignore[return-value]  # set by _capture
+
+    def _capture(self) -> None:
+        import warp as wp  # the heavy import stays out of CPU-only users of this module
+
+        torch.cuda.synchronize(self.device)
+        wp.synchronize_device(str(self.device))
+        stream = torch.cuda.Stream(device=self.device)
+        warp_stream = wp.stream_from_torch(stream)
+        graph = torch.cuda.CUDAGraph()
+        before = state_leaves(self._state_roots())
+        with wp.ScopedStream(warp_stream), torch.cuda.graph(graph, stream=stream):
+            wp.capture_begin(stream=warp_stream, force_module_load=False, external=True)
+            try:
+                outputs = self._fn()
+                self.restored = restore_rebound_state(before, state_leaves(self._state_roots()))
+            finally:
+                wp.capture_end(stream=warp_stream)
+        self._graph, self._outputs = graph, outputs

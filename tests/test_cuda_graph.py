@@ -1,0 +1,107 @@
+"""Captured CUDA graphs (``tac_loco.utils.cuda_graph``): the state write-back and the refusals on any machine, the
+env step and the training rollout replayed on a GPU (skipped without one)."""
+
+import pytest
+import torch
+import warp as wp
+from tensordict import TensorDict
+
+from tac_loco.envs import rl_cfg
+from tac_loco.launch import make_task_env
+from tac_loco.rl.runner import TacLocoRunner
+from tac_loco.utils.cuda_graph import CapturedGraph, restore_rebound_state, state_leaves
+
+TASK = "TacLoco-Go2-WX250s-Tactile-v0"
+needs_cuda = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
+
+
+def test_rebound_tensors_are_copied_back_into_the_captured_ones():
+    holder = {"buffer": torch.zeros(3), "groups": TensorDict({"policy": torch.zeros(2, 1)}, batch_size=[2]),
+              "history": [torch.zeros(2)], "kept": torch.ones(1)}
+    old_buffer, old_policy, old_history, kept = (holder["buffer"], holder["groups"]["policy"], holder["history"][0],
+                                                 holder["kept"])
+    before = state_leaves({"h": holder})
+    holder["buffer"] = torch.arange(3.0)
+    holder["groups"] = TensorDict({"policy": torch.full((2, 1), 5.0)}, batch_size=[2])
+    holder["history"][0] = torch.tensor([7.0, 8.0])
+    holder["kept"].add_(1.0)
+    restored = restore_rebound_state(before, state_leaves({"h": holder}))
+    assert sorted(restored) == ["h.buffer", "h.groups.policy", "h.history.0"]
+    assert holder["buffer"] is old_buffer and old_buffer.tolist() == [0.0, 1.0, 2.0]
+    assert holder["groups"]["policy"] is old_policy and (old_policy == 5.0).all()
+    assert holder["history"][0] is old_history and old_history.tolist() == [7.0, 8.0]
+    assert holder["kept"] is kept and kept.item() == 2.0
+
+
+def test_rebound_tensor_of_another_shape_is_an_error_naming_its_path():
+    holder = {"buffer": torch.zeros(3)}
+    before = state_leaves({"env": holder})
+    holder["buffer"] = torch.zeros(4)
+    with pytest.raises(RuntimeError, match=r"env\.buffer changed from torch.float32 \(3,\) to torch.float32 \(4,\)"):
+        restore_rebound_state(before, state_leaves({"env": holder}))
+
+
+def test_objects_of_other_packages_are_not_walked():
+    module = torch.nn.Linear(2, 2)
+    assert state_leaves({"m": {"module": module}}) == {}
+    assert list(state_leaves({"m": {"weight": module.weight}})) == ["m.weight"]
+
+
+def test_cuda_graphs_refuse_a_cpu_device():
+    with pytest.raises(ValueError, match="CUDA graphs need a CUDA device, got device='cpu'"):
+        CapturedGraph(lambda: None, "cpu", dict)
+
+
+def test_runner_refuses_cuda_graph_on_the_cpu():
+    env = make_task_env(TASK, 2, "cpu", seed=0)
+    train_cfg = rl_cfg(TASK)(env.cfg, logger="tensorboard", cuda_graph=True)
+    with pytest.raises(ValueError, match=r"cuda_graph=true \(train.cuda_graph\) needs a CUDA device, got device='cpu'"):
+        TacLocoRunner(env, train_cfg, log_dir=None, device="cpu", run_config={})
+
+
+def env_state(env) -> dict:
+    return {"env": env, "sim": env.sim, "sensors": env.sim.sensors}
+
+
+@needs_cuda
+def test_replayed_env_step_matches_the_eager_step():
+    """Two envs built alike step from the same generator state: one eagerly, one through a captured graph."""
+    envs = [make_task_env(TASK, 16, "cuda:0", seed=0) for _ in range(2)]
+    actions = 0.3 * torch.randn(16, envs[0].num_actions, device="cuda:0", generator=torch.Generator("cuda:0"))
+    for env in envs:  # eager warm-up of both: every kernel loaded, every lazy buffer built
+        torch.manual_seed(1)
+        for _ in range(3):
+            env.step(actions)
+    eager, replayed = envs
+    graph = CapturedGraph(lambda: replayed.step(actions), "cuda:0", lambda: env_state(replayed))
+    torch.manual_seed(2)
+    for _ in range(30):
+        eager_obs, eager_reward, eager_dones, _ = eager.step(actions)
+    torch.manual_seed(2)
+    for _ in range(30):
+        graph_obs, graph_reward, graph_dones, _ = graph()
+    torch.cuda.synchronize()
+    assert graph.captured and int(replayed.step_count) == int(eager.step_count) == 33
+    assert torch.equal(graph_dones, eager_dones)
+    for group, eager_group in eager_obs.items():
+        difference = (graph_obs[group] - eager_group).abs().max().item()
+        assert difference < 1e-3, f"observation group {group!r} differs by {difference}"
+    assert torch.allclose(graph_reward, eager_reward, atol=1e-3)
+    assert torch.allclose(replayed.sim.data.root_pose, eager.sim.data.root_pose, atol=1e-3)
+
+
+@needs_cuda
+def test_training_with_captured_rollouts_learns_and_logs(tmp_path):
+    env = make_task_env(TASK, 64, "cuda:0", seed=0)
+    train_cfg = rl_cfg(TASK)(env.cfg, logger="tensorboard", cuda_graph=True)
+    runner = TacLocoRunner(env, train_cfg, log_dir=str(tmp_path), device="cuda:0", run_config={})
+    std_before = runner.alg.actor.obs_normalizer._std
+    runner.learn(4)
+    steps = 4 * train_cfg["num_steps_per_env"]
+    assert runner.rollout_graphs and all(graph.captured for graph in runner.rollout_graphs.values())
+    assert env.common_step_counter == int(env.step_count) == steps
+    assert runner.alg.actor.obs_normalizer._std is std_before  # the update kept the tensor the graph reads
+    assert not torch.equal(std_before, torch.ones_like(std_before))
+    rewards, lengths = runner.logger.finished_episodes()
+    assert all(torch.isfinite(torch.tensor(rewards))) and all(0 < length <= steps for length in lengths)
+    assert torch.isfinite(torch.cat([p.flatten() for p in runner.alg.actor.parameters()])).all()
