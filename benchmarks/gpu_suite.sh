@@ -268,7 +268,9 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
     [ "$task" = eval ] && continue
     run_dir="runs/$task/$RUN" tmp=$(mktemp -d)
     mkdir -p "$run_dir" && tar -xf "$tar" -C "$tmp"
-    [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log"  # one per call
+    # one per call, gzipped: the console log of a long run is megabytes of text, and every tracked byte travels
+    [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log" \
+      && gzip -9 "$tmp/train_stdout_$stamp.log"
     cp -r "$tmp"/. "$run_dir"/ && rm -rf "$tmp"
     ckpt=$(ls "$from" | grep -E "^${task}_model_[0-9]+\.pt(\.part\.aa)?$" | head -1)
     if [ -n "$ckpt" ]; then  # the run's one checkpoint, replaced only by one that loads (a part may be missing)

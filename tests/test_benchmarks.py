@@ -1,5 +1,6 @@
 """The benchmark scripts run on CPU with tiny sizes and print one JSON object with their documented keys."""
 
+import gzip
 import importlib.util
 import json
 import os
@@ -228,7 +229,9 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
     assert sorted(path.name for path in run_dir.glob("model_*.pt")) == ["model_10.pt"]
     assert torch.equal(torch.load(run_dir / "model_10.pt")["w"], torch.arange(100_000))
     assert (run_dir / "exported" / "policy.pt").read_text() == "policy"
-    assert [path.read_text() for path in run_dir.glob("train_stdout_*.log")] == ["train: done\n"]
+    assert [gzip.decompress(path.read_bytes()).decode() for path in run_dir.glob("train_stdout_*.log.gz")] == [
+        "train: done\n"
+    ]
     assert len(list((repo / "benchmarks" / "results").glob("r0_*.jsonl"))) == 1
 
 

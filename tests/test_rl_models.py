@@ -7,7 +7,7 @@ from test_rl_fake_env import FakeTwoGroupEnv
 from torch import nn
 
 from tac_loco.rl import TacLocoActor, TwoHeadCritic, tac_loco_train_cfg
-from tac_loco.rl.models import BranchedMlp
+from tac_loco.rl.models import BranchedMlp, SyncFreeGaussianDistribution
 
 
 def _build(tactile: bool = True, gripper: bool = True) -> tuple[TacLocoActor, TwoHeadCritic, FakeTwoGroupEnv]:
@@ -74,3 +74,16 @@ def test_head_log_probs_split_the_total() -> None:
     torch.testing.assert_close(per_head.sum(dim=-1), actor.get_output_log_prob(actions))
     leg_only = torch.distributions.Normal(*actor.output_distribution_params).log_prob(actions)[:, :12].sum(-1)
     torch.testing.assert_close(per_head[:, 0], leg_only)
+
+
+def test_sync_free_gaussian_draws_the_gaussian_without_torch_normal(monkeypatch):
+    def no_normal(*args, **kwargs):
+        raise AssertionError("torch.normal checks scale >= 0 on the host (a GPU sync per step)")
+
+    distribution = SyncFreeGaussianDistribution(3, init_std=0.5)
+    distribution.update(torch.tensor([[1.0, -2.0, 0.0]]).expand(200_000, 3))
+    monkeypatch.setattr(torch, "normal", no_normal)
+    draws = distribution.sample()
+    assert torch.allclose(draws.mean(dim=0), torch.tensor([1.0, -2.0, 0.0]), atol=0.01)
+    assert torch.allclose(draws.std(dim=0), torch.full((3,), 0.5), atol=0.01)
+    assert not draws.requires_grad

@@ -48,6 +48,23 @@ def _group_dim(obs: TensorDict, groups: Sequence[str]) -> int:
     return sum(obs[group].shape[-1] for group in groups)
 
 
+def reparameterised_sample(mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
+    """A draw from N(mean, std^2) as ``mean + std * randn`` (no gradient).
+
+    ``torch.normal(loc, scale)``, behind ``Normal.sample``, checks ``scale >= 0`` on the host: one GPU sync per
+    rollout step, and an error inside a CUDA graph capture. This is the same Gaussian without that check."""
+    with torch.no_grad():
+        return mean + std * torch.randn_like(mean)
+
+
+class SyncFreeGaussianDistribution(GaussianDistribution):
+    """rsl_rl's Gaussian action distribution whose ``sample`` is ``reparameterised_sample``: for rsl_rl's own models
+    (``MLPModel``), as ``"tac_loco.rl.models:SyncFreeGaussianDistribution"`` in a ``distribution_cfg``."""
+
+    def sample(self) -> torch.Tensor:
+        return reparameterised_sample(self.mean, self.std)
+
+
 class BranchedMlp(nn.Module):
     """A shared backbone feeding one MLP head per output block; the head outputs are concatenated."""
 
@@ -161,10 +178,7 @@ class TacLocoActor(nn.Module):
         if not stochastic_output:
             return mean
         self.distribution.update(mean)
-        # torch.normal(loc, scale), behind Normal.sample, checks scale >= 0 on the host: one GPU sync per step. The
-        # reparameterised draw is the same Gaussian without that check.
-        with torch.no_grad():
-            return mean + self.distribution.std * torch.randn_like(mean)
+        return reparameterised_sample(mean, self.distribution.std)
 
     def head_log_prob(self, actions: torch.Tensor) -> torch.Tensor:
         """Log-probabilities (batch, num_heads) under the last distribution: per-dimension terms summed per head."""

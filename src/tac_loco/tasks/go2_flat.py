@@ -142,7 +142,9 @@ def go2_flat_rl_cfg(
             "hidden_dims": [128, 128, 128],
             "activation": "elu",
             "obs_normalization": False,
-            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
+            "distribution_cfg": {
+                "class_name": "tac_loco.rl.models:SyncFreeGaussianDistribution", "init_std": 1.0, "std_type": "scalar"
+            },
         },
         "critic": {"class_name": "MLPModel", "hidden_dims": [128, 128, 128], "activation": "elu"},
         "algorithm": {"class_name": "PPO", **PPO_HYPERPARAMETERS},
