@@ -114,11 +114,6 @@ def _torch_ops_per_step(env: ManagerBasedRlEnv, actions: torch.Tensor) -> int:
     return counter.count
 
 
-def _env_state(env: ManagerBasedRlEnv) -> dict[str, object]:
-    """The objects whose state a captured env step carries from one replay to the next."""
-    return {"env": env, "sim": env.sim, "sensors": env.sim.sensors}
-
-
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--num-envs", type=int, default=4)
@@ -144,7 +139,7 @@ def main(argv: list[str] | None = None) -> dict:
         syncs = _host_syncs(lambda: env.step(actions), args.device)
         torch_ops = _torch_ops_per_step(env, actions)
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
-            graphed = CapturedGraph(lambda: env.step(actions), args.device, lambda: _env_state(env))
+            graphed = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
             _timed(graphed, args.warmup, args.device)
             graph_s = _timed(graphed, args.steps, args.device)
     result = {

@@ -18,11 +18,13 @@
 # then a soak beside short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one. PLAN=eval: evaluate.py on each task's
-# runs/<task>/<RUN>/exported/policy.pt (EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
+# exported policy (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt; EPISODES rollouts,
+# 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
-# (eager and replayed env step in one process) and train.py eager beside --cuda-graph, both tasks; when its tests
+# (eager and replayed env step in one process), the env step's kernel profile eager and replayed
+# (physics_profile.py --env) and train.py eager beside --cuda-graph, both tasks; when its tests
 # and the graphed training benchmark pass, a later repro in the same plan trains with train.cuda_graph=true
 # (CUDA_GRAPH=auto, the default; true or false force it).
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
@@ -99,6 +101,9 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_sync_free.py
   tests_rc=$(tail -1 "$S/results.jsonl" | python -c "import json, sys; print(json.load(sys.stdin)['rc'])")
   step graph_env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 --cuda-graph
+  step env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20
+  step graph_env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 \
+    --steps 20 --cuda-graph
   step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
   step graph_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
     --cuda-graph
@@ -157,8 +162,10 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
   local task policy scenario name
   for task in $TASKS; do
-    policy="runs/$task/$RUN/exported/policy.pt"
+    policy="$S/logs/$task/$RUN/exported/policy.pt"  # trained by a repro earlier in this plan, else the repository's
+    [ -f "$policy" ] || policy="runs/$task/$RUN/exported/policy.pt"
     if [ ! -f "$policy" ]; then echo "$(date +%T) $task/$RUN: no $policy to evaluate" >> "$S/progress.txt"; continue; fi
+    echo "$(date +%T) $task/$RUN: evaluating $policy" >> "$S/progress.txt"
     for scenario in base $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac); do
       name="eval_${task}_$scenario"
       mkdir -p "$S/eval/$name"

@@ -1,11 +1,18 @@
-"""Where the time of one captured control step goes: the top GPU kernels and their share, one JSON line on stdout.
+"""Where the time of one control step goes: the top GPU kernels and their share, one JSON line on stdout.
 
     python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
+    python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
 
 The tactile task's scene (Go2 + WidowX 250s + object, 100 Hz taxel update) is built, its control step captured as
 one CUDA graph and replayed ``--steps`` times under PyTorch's profiler (CUPTI sees the kernels inside the graph);
 kernels are grouped by name (Warp's module hash suffix dropped). When the profiler records no kernels (a CUPTI
 without graph tracing), the step is run eagerly once under Warp's activity timer instead (``source`` says which).
+
+``--env`` profiles the whole env step of ``--task`` instead (managers and physics), eagerly or, with
+``--cuda-graph``, replayed as one captured graph (``tac_loco.utils.cuda_graph``). ``kernel_ms_per_step`` against
+``step_ms`` tells whether the GPU is busy all step (the managers' cost is their kernels' run time) or waits for the
+host (their launches); ``warp_kernel_ms_per_step`` and ``torch_kernel_ms_per_step`` split the kernel time into the
+simulation's Warp kernels (named with Warp's module hash) and the managers' and policy-side torch kernels.
 """
 
 from __future__ import annotations
@@ -16,6 +23,7 @@ import json
 import re
 import sys
 import time
+from collections.abc import Callable
 
 import torch
 import warp as wp
@@ -23,10 +31,12 @@ import warp as wp
 from tac_loco.inspect import stdout_to_stderr
 
 WARP_HASH = re.compile(r"_[0-9a-f]{7,}$")
+WARP_KERNEL = re.compile(r"_[0-9a-f]{7,}_cuda_kernel_(forward|backward)")
+"""How CUDA names a Warp kernel (``<name>_<module hash>_cuda_kernel_forward``); every other kernel is torch's."""
 
 
 def _kernel_name(name: str) -> str:
-    return WARP_HASH.sub("", name.split("(")[0])
+    return WARP_HASH.sub("", WARP_KERNEL.sub("", name.split("(")[0]))
 
 
 def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, top: int) -> list[dict]:
@@ -43,21 +53,25 @@ def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, t
     ]
 
 
-def _profile_graph(sim, steps: int) -> tuple[dict[str, float], dict[str, int]]:
+def _profile_graph(step: Callable[[], object], steps: int) -> tuple[dict[str, float], dict[str, int], float]:
+    """Kernel time (us) and launches by kernel name over ``steps`` calls of ``step``, and the Warp kernels' time."""
     from torch.profiler import ProfilerActivity, profile
 
     durations: dict[str, float] = collections.defaultdict(float)
     counts: dict[str, int] = collections.Counter()
+    warp_us = 0.0
     with profile(activities=[ProfilerActivity.CUDA]) as profiler:
         for _ in range(steps):
-            sim.step()
+            step()
         torch.cuda.synchronize()
     for event in profiler.events():
         if event.device_type == torch.autograd.DeviceType.CUDA and event.name and "memcpy" not in event.name.lower():
             name = _kernel_name(event.name)
             durations[name] += event.device_time
             counts[name] += 1
-    return durations, counts
+            if WARP_KERNEL.search(event.name) or WARP_HASH.search(event.name.split("(")[0]):
+                warp_us += event.device_time
+    return durations, counts, warp_us
 
 
 def _profile_eager(sim) -> tuple[dict[str, float], dict[str, int]]:
@@ -78,43 +92,72 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--steps", type=int, default=20, help="profiled graph replays")
     parser.add_argument("--top", type=int, default=15)
+    parser.add_argument("--env", action="store_true", help="profile the env step of --task, not the physics alone")
+    parser.add_argument("--task", default="TacLoco-Go2-WX250s-Tactile-v0")
+    parser.add_argument("--cuda-graph", action="store_true", help="with --env: replay the env step as one graph")
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
-
-    from tac_loco.robots.entities import go2_wx250s_scene_cfg
-    from tac_loco.sim import Simulation
+    if args.cuda_graph and not args.env:
+        parser.error("--cuda-graph profiles the env step: pass --env too (the physics alone is always a graph)")
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
-        sim = Simulation(go2_wx250s_scene_cfg(num_envs=args.num_envs, device=args.device))
+        step, name = _env_step(args) if args.env else _physics_step(args)
         for _ in range(10):
-            sim.step()
+            step()
         torch.cuda.synchronize()
         start = time.perf_counter()
         for _ in range(args.steps):
-            sim.step()
+            step()
         torch.cuda.synchronize()
         step_ms = (time.perf_counter() - start) / args.steps * 1e3
-        durations, counts = _profile_graph(sim, args.steps)
-        source, steps = "torch.profiler over graph replays", args.steps
-        if not durations:
-            durations, counts = _profile_eager(sim)
-            source, steps = "warp activity timer over one eager step", 1
+        durations, counts, warp_us = _profile_graph(step, args.steps)
+        source, steps = f"torch.profiler over {name}", args.steps
+        if not durations and not args.env:
+            durations, counts = _profile_eager(step.__self__)  # type: ignore[attr-defined]  # the bound sim.step
+            source, steps, warp_us = "warp activity timer over one eager step", 1, sum(durations.values())
     kernel_ms = sum(durations.values()) / steps / 1e3
     result = {
-        "benchmark": "physics_profile",
+        "benchmark": "env_profile" if args.env else "physics_profile",
         "device_name": torch.cuda.get_device_name(args.device),
         "num_envs": args.num_envs,
+        "task": args.task if args.env else None,
+        "cuda_graph": args.cuda_graph,
         "source": source,
         "step_ms": round(step_ms, 3),
         "kernel_ms_per_step": round(kernel_ms, 3),
+        "warp_kernel_ms_per_step": round(warp_us / steps / 1e3, 3),
+        "torch_kernel_ms_per_step": round(kernel_ms - warp_us / steps / 1e3, 3),
         "kernels_per_step": round(sum(counts.values()) / steps, 1),
         "top": _table(durations, counts, steps, args.top),
     }
     print(json.dumps(result), flush=True)
     print(f"physics profile: {kernel_ms:.2f} ms of kernels per step", file=sys.stderr)
     return result
+
+
+def _physics_step(args: argparse.Namespace) -> tuple[Callable[[], object], str]:
+    from tac_loco.robots.entities import go2_wx250s_scene_cfg
+    from tac_loco.sim import Simulation
+
+    sim = Simulation(go2_wx250s_scene_cfg(num_envs=args.num_envs, device=args.device))
+    return sim.step, "graph replays of the physics step"
+
+
+def _env_step(args: argparse.Namespace) -> tuple[Callable[[], object], str]:
+    """The env step of ``args.task`` with fixed random actions, eager or replayed (after 3 eager warm-up steps)."""
+    from tac_loco.launch import make_task_env
+    from tac_loco.utils.cuda_graph import CapturedGraph
+
+    env = make_task_env(args.task, args.num_envs, args.device, seed=0)
+    actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=args.device)
+    if not args.cuda_graph:
+        return lambda: env.step(actions), "eager env steps"
+    for _ in range(3):
+        env.step(actions)
+    graph = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
+    return graph, "graph replays of the env step"
 
 
 if __name__ == "__main__":

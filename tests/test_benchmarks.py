@@ -281,3 +281,17 @@ def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp
     assert "plan done" in result.stdout and (session / "plan.done").exists()
     progress = (session / "progress.txt").read_text()
     assert progress.count("no_task/r0: no runs/no_task/r0/exported/policy.pt to evaluate") == 2  # each plan ran
+
+
+def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_path):
+    session = tmp_path / "session"
+    exported = session / "logs" / "no_task" / "r0" / "exported"
+    exported.mkdir(parents=True)
+    (exported / "policy.pt").write_bytes(b"")
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "TASKS": "no_task",
+           "RUN": "r0", "SCENARIOS": "", "EVAL_MIN": "0.5", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
+                   capture_output=True, text=True, timeout=120)
+    progress = (session / "progress.txt").read_text()
+    assert f"no_task/r0: evaluating {exported / 'policy.pt'}" in progress
+    assert '"step": "eval_no_task_base"' in (session / "results.jsonl").read_text()

@@ -47,6 +47,24 @@ def test_objects_of_other_packages_are_not_walked():
     assert list(state_leaves({"m": {"weight": module.weight}})) == ["m.weight"]
 
 
+def test_an_env_step_rebinds_state_that_the_write_back_restores_into_the_old_tensors():
+    """What a capture does after recording the step, here eagerly on the CPU: every tensor the step rebound goes
+    back into the tensor of before, holding the step's values."""
+    env = make_task_env(TASK, 2, "cpu", seed=0)
+    roots = env.graph_state_roots()
+    before = state_leaves(roots)
+    assert "env.step_count" in before and any(path.startswith("env.obs_buf.") for path in before)
+    assert not any(".state_cache." in path for path in before)
+    env.step(torch.zeros(2, env.num_actions))
+    stepped = {path: leaf.tensor.clone() for path, leaf in state_leaves(roots).items()}
+    restored = restore_rebound_state(before, state_leaves(roots))
+    assert any(path.startswith("env.obs_buf.") for path in restored)
+    after = state_leaves(roots)
+    for path in restored:
+        assert after[path].tensor is before[path].tensor and torch.equal(after[path].tensor, stepped[path]), path
+    assert env.get_observations()["policy"] is before["env.obs_buf.policy"].tensor
+
+
 def test_cuda_graphs_refuse_a_cpu_device():
     with pytest.raises(ValueError, match="CUDA graphs need a CUDA device, got device='cpu'"):
         CapturedGraph(lambda: None, "cpu", dict)
@@ -59,10 +77,6 @@ def test_runner_refuses_cuda_graph_on_the_cpu():
         TacLocoRunner(env, train_cfg, log_dir=None, device="cpu", run_config={})
 
 
-def env_state(env) -> dict:
-    return {"env": env, "sim": env.sim, "sensors": env.sim.sensors}
-
-
 @needs_cuda
 def test_replayed_env_step_matches_the_eager_step():
     """Two envs built alike step from the same generator state: one eagerly, one through a captured graph."""
@@ -73,7 +87,7 @@ def test_replayed_env_step_matches_the_eager_step():
         for _ in range(3):
             env.step(actions)
     eager, replayed = envs
-    graph = CapturedGraph(lambda: replayed.step(actions), "cuda:0", lambda: env_state(replayed))
+    graph = CapturedGraph(lambda: replayed.step(actions), "cuda:0", replayed.graph_state_roots)
     torch.manual_seed(2)
     for _ in range(30):
         eager_obs, eager_reward, eager_dones, _ = eager.step(actions)

@@ -129,6 +129,11 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     def get_observations(self) -> TensorDict:
         return self.obs_buf
 
+    def graph_state_roots(self) -> dict[str, Any]:
+        """The objects whose tensors a captured CUDA graph of ``step`` carries from one replay to the next
+        (``tac_loco.utils.cuda_graph.CapturedGraph``): the env with its managers, the simulation and its sensors."""
+        return {"env": self, "sim": self.sim, "sensors": self.sim.sensors}
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[TensorDict, dict[str, Any]]:

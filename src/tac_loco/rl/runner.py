@@ -183,8 +183,7 @@ class TacLocoRunner(OnPolicyRunner):
 
     def _graph_state(self) -> dict[str, Any]:
         """The objects whose state a captured rollout carries from one replay to the next (``CapturedGraph``)."""
-        return {"env": self.env, "sim": self.env.sim, "sensors": self.env.sim.sensors, "alg": self.alg,
-                "logger": self.logger}
+        return {**self.env.graph_state_roots(), "alg": self.alg, "logger": self.logger}
 
     def _learner_modules(self) -> list[torch.nn.Module]:
         """The actor and the critic (rsl_rl's PPO and TwoStreamPPO hold both)."""
