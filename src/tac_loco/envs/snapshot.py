@@ -14,8 +14,8 @@ from typing import Any
 import newton
 import torch
 import warp as wp
-from tensordict import TensorDict
 
+from tac_loco.utils.state_tree import walk_state
 from tac_loco.utils.warp_arrays import dataclass_arrays
 
 MODEL_ARRAYS = (
@@ -77,38 +77,7 @@ def _assign(owner: Any, name: Any, value: Any) -> None:
 def _walk(root) -> list[tuple[str, Any, Any, Any]]:
     """(path, owner, key, value) of every tensor and number reachable from the env's own objects, sim excluded
     (its sensors included), in a deterministic order."""
-    found: list[tuple[str, Any, Any, Any]] = []
-    seen: set[int] = set()
-
-    def visit(obj: Any, path: str) -> None:
-        if id(obj) in seen:
-            return
-        seen.add(id(obj))
-        if isinstance(obj, dict | TensorDict):
-            items = list(obj.items())
-        elif isinstance(obj, list | tuple):
-            items = list(enumerate(obj))
-        elif _is_stateful(obj):
-            items = [(key, value) for key, value in vars(obj).items() if key not in SKIPPED_KEYS]
-        else:
-            return
-        for key, value in items:
-            child = f"{path}.{key}"
-            scalar_attribute = isinstance(value, bool | int | float) and not isinstance(obj, list | tuple)
-            if isinstance(value, torch.Tensor) or scalar_attribute:
-                found.append((child, obj, key, value))
-            else:
-                visit(value, child)
-
-    visit(root, "env")
-    visit(root.sim.sensors, "sim.sensors")
-    return sorted(found, key=lambda entry: entry[0])
-
-
-def _is_stateful(obj: Any) -> bool:
-    """tac-loco objects that may hold run-time state; configs (``*Cfg``) are data, not state."""
-    kind = type(obj)
-    return kind.__module__.startswith("tac_loco") and hasattr(obj, "__dict__") and not kind.__name__.endswith("Cfg")
+    return walk_state({"env": root, "sim.sensors": root.sim.sensors}, SKIPPED_KEYS, scalars=True)
 
 
 def _warp_arrays(sim) -> list[tuple[str, wp.array]]:

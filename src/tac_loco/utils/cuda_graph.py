@@ -28,6 +28,8 @@ from typing import Any, Generic, TypeVar
 import torch
 from tensordict import TensorDict
 
+from tac_loco.utils.state_tree import walk_state
+
 T = TypeVar("T")
 STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer"})
 """Attributes ``state_leaves`` does not follow: back-references (walked from their own root), configs, caches that
@@ -50,34 +52,10 @@ class StateLeaf:
 
 
 def state_leaves(roots: Mapping[str, Any]) -> dict[str, StateLeaf]:
-    """Every tensor reachable from ``roots`` (name -> object) through tac-loco objects, dicts, TensorDicts and lists,
-    by path (``env.obs_buf.policy``). Objects of other packages (torch modules, rsl_rl's helpers) are leaves' owners
-    only where a tac-loco object holds them in a plain attribute; their insides are not walked."""
-    found: dict[str, StateLeaf] = {}
-    seen: set[int] = set()
-
-    def visit(obj: Any, path: str) -> None:
-        if id(obj) in seen:
-            return
-        seen.add(id(obj))
-        if isinstance(obj, Mapping | TensorDict):
-            items = list(obj.items())
-        elif isinstance(obj, list | tuple):
-            items = list(enumerate(obj))
-        elif type(obj).__module__.startswith("tac_loco") and hasattr(obj, "__dict__"):
-            items = [(key, value) for key, value in vars(obj).items() if key not in STATE_SKIPPED_KEYS]
-        else:
-            return
-        for key, value in items:
-            child = f"{path}.{key}"
-            if isinstance(value, torch.Tensor):
-                found[child] = StateLeaf(obj, key, value)
-            else:
-                visit(value, child)
-
-    for name, root in roots.items():
-        visit(root, name)
-    return found
+    """Every tensor reachable from ``roots`` (name -> object), by path (``env.obs_buf.policy``): the walk of
+    ``tac_loco.utils.state_tree.walk_state``."""
+    return {path: StateLeaf(owner, key, value) for path, owner, key, value in walk_state(roots, STATE_SKIPPED_KEYS,
+                                                                                        scalars=False)}
 
 
 def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, StateLeaf]) -> list[str]:
