@@ -163,8 +163,9 @@ class TacLocoRunner(OnPolicyRunner):
         """One rollout: eager, or with ``cuda_graph`` a replay of the rollout captured for this iteration's variant.
 
         The first rollout of the runner is eager (it loads every kernel and builds the lazily made buffers, which a
-        capture cannot). A capture records without running, so the host-side counters it advanced are put back, and
-        each replay advances ``env.common_step_counter`` as an eager rollout would."""
+        capture cannot). A replay starts from the env's current observations (``obs`` is those). A capture records
+        without running and a replay runs no Python, so after each replay ``env.common_step_counter`` and the
+        storage's ``step`` are set as an eager rollout leaves them."""
         if not self.cfg.get("cuda_graph", False) or self._eager_rollouts == 0:
             self._eager_rollouts += 1
             return self._rollout(obs, check_for_nan)

@@ -1,10 +1,11 @@
 """Capture a function of torch and Warp work once as a single CUDA graph and replay it.
 
-Launching kernels one by one costs the host a few microseconds each: about 4.5 us per torch op on an H100 here
-(docs/benchmarks.md), 600-700 ops per env step of the tactile task and a few hundred more for the policy and the
-rollout storage. A replayed graph launches all of them in one call. The function must be free of host syncs and of
-host decisions that depend on device values (the env step is, on CUDA: ``host_checks`` off); whatever the host
-decides during capture (which branch, which Python number) is frozen into the graph.
+Launching kernels one by one costs the host a few microseconds each, and the tactile task's env step dispatches
+600-700 torch ops besides its physics, the policy and the rollout storage a few hundred more; a replayed graph
+launches all of them in one call. It does not shorten the kernels: where the GPU is busy all step anyway, replaying
+gains little (docs/benchmarks.md, "CUDA graphs"). The function must be free of host syncs and of host decisions that
+depend on device values (the env step is, on CUDA: ``host_checks`` off); whatever the host decides during capture
+(which branch, which Python number) is frozen into the graph.
 
 Warp joins the capture the way Warp's PyTorch interop documents: both frameworks launch on one non-default torch
 stream, and ``wp.capture_begin(external=True)`` tells Warp a capture is running, so code that checks
