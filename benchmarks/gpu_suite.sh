@@ -195,9 +195,12 @@ save_kernel_cache() {  # the compiled kernels, for later leases: a fresh machine
   echo "$(date +%T) kernel cache $(du -sh "$KERNEL_CACHE" | cut -f1) -> $(du -h "$S/kernel_cache.tgz" | cut -f1)" >> "$S/progress.txt"
 }
 
-restore_kernel_cache() {  # .kernel_cache/kernel_cache.tgz.part.* carried from an earlier lease's collect
-  ls .kernel_cache/kernel_cache.tgz.part.* > /dev/null 2>&1 || return 0
-  mkdir -p "$KERNEL_CACHE" && cat .kernel_cache/kernel_cache.tgz.part.* | tar -xz -C "$KERNEL_CACHE" \
+restore_kernel_cache() {  # $KC_PARTS/kernel_cache.tgz.part.* carried from an earlier lease's collect
+  # KC_PARTS (default .kernel_cache, carried with the start call) may name a folder on the device that earlier calls
+  # filled one part at a time, for when the tree and the whole cache together pass what one call sends (64 MiB)
+  local parts=${KC_PARTS:-.kernel_cache}
+  ls "$parts"/kernel_cache.tgz.part.* > /dev/null 2>&1 || return 0
+  mkdir -p "$KERNEL_CACHE" && cat "$parts"/kernel_cache.tgz.part.* | tar -xz -C "$KERNEL_CACHE" \
     && echo "kernel cache restored: $(du -sh "$KERNEL_CACHE" | cut -f1)"
 }
 

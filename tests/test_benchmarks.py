@@ -295,3 +295,19 @@ def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_pa
     progress = (session / "progress.txt").read_text()
     assert f"no_task/r0: evaluating {exported / 'policy.pt'}" in progress
     assert '"step": "eval_no_task_base"' in (session / "results.jsonl").read_text()
+
+
+def test_gpu_suite_restores_the_kernel_cache_from_the_parts_folder_kc_parts_names(tmp_path):
+    parts = tmp_path / "kc"
+    parts.mkdir()
+    with tarfile.open(parts / "kernel_cache.tgz.part.aa", "w:gz") as archive:  # one part: the whole archive
+        module = tmp_path / "module.cubin"
+        module.write_bytes(b"sm_90")
+        archive.add(module, arcname="./module.cubin")
+    session, cache = tmp_path / "session", tmp_path / "warp"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "TASKS": "no_task",
+           "RUN": "r0", "WARP_CACHE_PATH": str(cache), "KC_PARTS": str(parts)}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "60"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert "kernel cache restored" in result.stdout and (cache / "module.cubin").read_bytes() == b"sm_90"
