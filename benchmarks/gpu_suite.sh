@@ -63,6 +63,7 @@ step() {  # step NAME TIMEOUT_S COMMAND...
   line=$(grep '^{' "$S/$name.stdout" | tail -1 || true)
   echo "{\"step\": \"$name\", \"rc\": $rc, \"wall_s\": $((SECONDS - start)), \"result\": ${line:-null}}" >> "$S/results.jsonl"
   echo "$(date +%T) $name rc=$rc $((SECONDS - start)) s" >> "$S/progress.txt"
+  LAST_RC=$rc  # for a plan that decides on a step's outcome
 }
 
 before() {  # before NAME TIMEOUT_S SCRIPT ARGS...: a benchmark of the code in .before/
@@ -99,7 +100,7 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local tests_rc train_rc
   step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_sync_free.py
-  tests_rc=$(tail -1 "$S/results.jsonl" | python -c "import json, sys; print(json.load(sys.stdin)['rc'])")
+  tests_rc=$LAST_RC
   step graph_env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 --cuda-graph
   step env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20
   step graph_env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 \
@@ -107,7 +108,7 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
   step graph_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
     --cuda-graph
-  train_rc=$(tail -1 "$S/results.jsonl" | python -c "import json, sys; print(json.load(sys.stdin)['rc'])")
+  train_rc=$LAST_RC
   save_kernel_cache
   step graph_train_16384 200 python benchmarks/train.py --num-envs 16384 --iterations 3 --warmup 2 --device cuda:0 \
     --cuda-graph

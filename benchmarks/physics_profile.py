@@ -24,6 +24,7 @@ import re
 import sys
 import time
 from collections.abc import Callable
+from typing import Any
 
 import torch
 import warp as wp
@@ -103,7 +104,7 @@ def main(argv: list[str] | None = None) -> dict:
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
-        step, name = _env_step(args) if args.env else _physics_step(args)
+        sim, step, name = _env_step(args) if args.env else _physics_step(args)
         for _ in range(10):
             step()
         torch.cuda.synchronize()
@@ -115,7 +116,7 @@ def main(argv: list[str] | None = None) -> dict:
         durations, counts, warp_us = _profile_graph(step, args.steps)
         source, steps = f"torch.profiler over {name}", args.steps
         if not durations and not args.env:
-            durations, counts = _profile_eager(step.__self__)  # type: ignore[attr-defined]  # the bound sim.step
+            durations, counts = _profile_eager(sim)
             source, steps, warp_us = "warp activity timer over one eager step", 1, sum(durations.values())
     kernel_ms = sum(durations.values()) / steps / 1e3
     result = {
@@ -137,27 +138,29 @@ def main(argv: list[str] | None = None) -> dict:
     return result
 
 
-def _physics_step(args: argparse.Namespace) -> tuple[Callable[[], object], str]:
+def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str]:
+    """(simulation, its step, what the profile runs) of the tactile task's scene."""
     from tac_loco.robots.entities import go2_wx250s_scene_cfg
     from tac_loco.sim import Simulation
 
     sim = Simulation(go2_wx250s_scene_cfg(num_envs=args.num_envs, device=args.device))
-    return sim.step, "graph replays of the physics step"
+    return sim, sim.step, "graph replays of the physics step"
 
 
-def _env_step(args: argparse.Namespace) -> tuple[Callable[[], object], str]:
-    """The env step of ``args.task`` with fixed random actions, eager or replayed (after 3 eager warm-up steps)."""
+def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str]:
+    """(simulation, the env step of ``args.task`` with fixed random actions, eager or replayed after 3 eager
+    warm-up steps, what the profile runs)."""
     from tac_loco.launch import make_task_env
     from tac_loco.utils.cuda_graph import CapturedGraph
 
     env = make_task_env(args.task, args.num_envs, args.device, seed=0)
     actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=args.device)
     if not args.cuda_graph:
-        return lambda: env.step(actions), "eager env steps"
+        return env.sim, lambda: env.step(actions), "eager env steps"
     for _ in range(3):
         env.step(actions)
     graph = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
-    return graph, "graph replays of the env step"
+    return env.sim, graph, "graph replays of the env step"
 
 
 if __name__ == "__main__":

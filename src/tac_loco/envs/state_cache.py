@@ -15,8 +15,9 @@ if TYPE_CHECKING:
 def state_cached(func: Callable[[ManagerBasedRlEnv], torch.Tensor]) -> Callable[[ManagerBasedRlEnv], torch.Tensor]:
     """``func(env)`` computed once per simulation state, for a quantity that several terms of a step read.
 
-    Each torch op of an env step is one kernel launch on the GPU, and at 4096 envs the launches, not the arithmetic,
-    set the managers' cost; a value read by five terms is computed once instead of five times. The value stays in
+    Each torch op of an env step is one kernel on the GPU, and at 4096 envs the number of those small kernels, not
+    the arithmetic in them, sets the managers' cost; a value read by five terms is computed once instead of five
+    times. The value stays in
     ``env.state_cache`` (under the function's qualified name) until the env empties it: after a physics step, a
     reset, an interval event. Callers must not modify the returned tensor in place.
     """

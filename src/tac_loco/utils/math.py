@@ -28,7 +28,7 @@ def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Hamilton product ``a * b`` of (x, y, z, w) quaternions: rotate by ``b``, then by ``a``.
 
     In vector form, (a_v, a_w)(b_v, b_w) = (a_w b_v + b_w a_v + a_v x b_v, a_w b_w - a_v . b_v): ten torch ops where
-    the sixteen scalar products took 29, and each op is a kernel launch on the GPU.
+    the sixteen scalar products took 29, and each op is a kernel on the GPU.
     """
     a_xyz, a_w = a[..., :3], a[..., 3:4]
     b_xyz, b_w = b[..., :3], b[..., 3:4]
