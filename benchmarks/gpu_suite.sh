@@ -18,8 +18,8 @@
 # then a soak beside short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one. PLAN=eval: evaluate.py on each task's
-# exported policy (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt; EPISODES rollouts,
-# 8000), and for the GENERALISE tasks the SCENARIOS too
+# exported policy (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt, else the shipped
+# policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -165,6 +165,7 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
   for task in $TASKS; do
     policy="$S/logs/$task/$RUN/exported/policy.pt"  # trained by a repro earlier in this plan, else the repository's
     [ -f "$policy" ] || policy="runs/$task/$RUN/exported/policy.pt"
+    [ -f "$policy" ] || policy="policies/$task/policy.pt"  # a finished run's export, shipped (policies/README.md)
     if [ ! -f "$policy" ]; then echo "$(date +%T) $task/$RUN: no $policy to evaluate" >> "$S/progress.txt"; continue; fi
     echo "$(date +%T) $task/$RUN: evaluating $policy" >> "$S/progress.txt"
     for scenario in base $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac); do
@@ -301,6 +302,8 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   fi
   if ls "$from"/eval.tar* > /dev/null 2>&1; then
     mkdir -p "results/$RUN" && cat "$from"/eval.tar* | tar -x -C "results/$RUN" && echo "results/$RUN: evaluations"
+    # each 8000-rollout summary is 1.6 MB of per-episode lists, a third of that gzipped (compare reads .json.gz)
+    find "results/$RUN" -name summary.json -exec gzip -9 -f {} +
   fi
   mkdir -p benchmarks/results
   [ -f "$from/results.jsonl" ] && cp "$from/results.jsonl" "benchmarks/results/${RUN}_$stamp.jsonl"

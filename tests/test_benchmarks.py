@@ -221,6 +221,9 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
     (files_at / "tac_loco_model_10.pt.part.aa").write_bytes(data[:1000])
     (files_at / "tac_loco_model_10.pt.part.ab").write_bytes(data[1000:])
     (files_at / "results.jsonl").write_text('{"step": "train_tac_loco"}\n')
+    (staged / "eval_tac_loco_base").mkdir()
+    (staged / "eval_tac_loco_base" / "summary.json").write_text('{"episodes": 8000}')
+    subprocess.run(["tar", "-cf", str(files_at / "eval.tar"), "-C", str(staged), "eval_tac_loco_base"], check=True)
     (repo / "runs" / "tac_loco" / "r0").mkdir(parents=True)
     (repo / "runs" / "tac_loco" / "r0" / "model_5.pt").write_text("older")
     subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "unpack", str(files_at)], check=True, cwd=repo,
@@ -233,6 +236,8 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
         "train: done\n"
     ]
     assert len(list((repo / "benchmarks" / "results").glob("r0_*.jsonl"))) == 1
+    summary = repo / "results" / "r0" / "eval_tac_loco_base" / "summary.json.gz"
+    assert gzip.decompress(summary.read_bytes()) == b'{"episodes": 8000}'
 
 
 def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back(tmp_path):

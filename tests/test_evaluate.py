@@ -1,6 +1,7 @@
 """Evaluation: episodes are chosen before they run, the summary holds every paper figure's data, runs are
 deterministic, the comparison table is written, and bad keys fail in seconds naming the key."""
 
+import gzip
 import itertools
 import json
 import subprocess
@@ -232,9 +233,10 @@ def test_comparison_table_and_retention_plot(evaluation, tmp_path, capsys):
     nominal = {**summary, "task": "tac_loco", "scenario": {"object": None, "disturbance_n": None}}
     proprio = {**nominal, "task": "tac_loco_proprio", "success_rate": 0.5}
     paths = []
-    for name, content in (("full", nominal), ("proprio", proprio), ("sphere", summary)):
-        paths.append(tmp_path / f"{name}.json")
-        paths[-1].write_text(json.dumps(content))
+    for name, content in (("full.json", nominal), ("proprio.json.gz", proprio), ("sphere.json", summary)):
+        paths.append(tmp_path / name)
+        data = json.dumps(content).encode()
+        paths[-1].write_bytes(gzip.compress(data) if name.endswith(".gz") else data)
     table_path, plot_path = tmp_path / "table.md", tmp_path / "retention.png"
     assert compare.main([*map(str, paths), "--markdown", str(table_path), "--plot", str(plot_path)]) == 0
     rows = table_path.read_text().splitlines()
@@ -250,6 +252,10 @@ def test_comparison_names_a_file_that_is_not_a_summary(tmp_path):
     bad.write_text('{"task": "tac_loco"}')
     with pytest.raises(ValueError, match=r"bad\.json.*lacks the evaluation keys"):
         compare.main([str(bad)])
+    cut = tmp_path / "cut.json.gz"
+    cut.write_bytes(gzip.compress(b'{"task": "tac_loco"}')[:12])
+    with pytest.raises(ValueError, match=r"cut\.json\.gz.*not a complete gzip file"):
+        compare.main([str(cut)])
 
 
 @pytest.mark.parametrize(

@@ -7,6 +7,7 @@ from PIL import Image
 from torch.utils.tensorboard import SummaryWriter
 
 from tac_loco.viz.training_curve import (
+    FORCE_TAG,
     HELD_TAG,
     REWARD_TAG,
     SUCCESS_TAG,
@@ -79,3 +80,12 @@ def test_a_velocity_task_without_success_draws_its_tracking_errors(tmp_path):
         Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (reward_only, velocity)
     )
     assert plain.size == drawn.size and plain.tobytes() != drawn.tobytes()
+
+
+def test_a_run_that_logs_its_grasp_force_gets_a_force_panel(tmp_path):
+    plain, with_force = tmp_path / "plain", tmp_path / "with_force"
+    write_segment(plain, range(4), success=0.25)
+    write_segment(with_force, range(4), success=0.25, tags=(SUCCESS_TAG, FORCE_TAG, REWARD_TAG))
+    assert sorted(read_scalars(with_force, (FORCE_TAG,))[0][FORCE_TAG]) == [0, 1, 2, 3]
+    images = [Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (plain, with_force)]
+    assert images[1].size[1] > images[0].size[1], "the force panel makes the figure taller"

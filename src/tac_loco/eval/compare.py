@@ -11,6 +11,7 @@ force and width for the full method and the two reward ablations (ablation table
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import sys
 from pathlib import Path
@@ -37,12 +38,16 @@ MISSING = "-"
 
 
 def load_summary(path: str | Path) -> dict[str, Any]:
-    """An ``evaluate.py`` JSON summary; errors name the file and what is wrong with it."""
+    """An ``evaluate.py`` JSON summary, or one gzipped (``.json.gz``: the 8000-rollout summaries kept in git, 1.6 MB
+    of per-episode lists each); errors name the file and what is wrong with it."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{str(path)!r} is not an evaluation summary file (write one with eval.out=...)")
     try:
-        summary = json.loads(path.read_text())
+        raw = gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_bytes()
+        summary = json.loads(raw)
+    except (gzip.BadGzipFile, EOFError) as error:
+        raise ValueError(f"{str(path)!r} ends in .gz but is not a complete gzip file: {error}") from error
     except json.JSONDecodeError as error:
         raise ValueError(f"{str(path)!r} is not valid JSON: {error}") from error
     missing = [key for key in REQUIRED_KEYS if not isinstance(summary, dict) or key not in summary]

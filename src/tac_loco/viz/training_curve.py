@@ -1,7 +1,7 @@
 """Training curve of a run: its task's measure of progress and the mean episode reward against the learning
 iteration, as a PNG. The measure is the success rate (with the held-to-the-end rate where logged) for the grasp
-tasks, and the per-episode velocity tracking errors for a velocity task (``TacLoco-Go2-Flat-v0``), which logs no
-success.
+tasks, with their mean grasp force in a panel of its own, and the per-episode velocity tracking errors for a velocity
+task (``TacLoco-Go2-Flat-v0``), which logs no success.
 
     python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
 
@@ -30,6 +30,8 @@ from tac_loco.utils.atomic import atomic_path
 SUCCESS_TAG = "Metrics/object_lost/success"
 HELD_TAG = "Metrics/object_lost/held"
 """Held to the trajectory's end wherever the EE ended: what ``SUCCESS_TAG`` meant in runs before 2026-12-21."""
+FORCE_TAG = "Metrics/object_lost/mean_grasp_force"
+"""Per-episode mean of the two pads' contact-force magnitudes (N): the force moderation the reward asks for."""
 REWARD_TAG = "Train/mean_reward"
 TRACKING_PREFIX = "Metrics/base_velocity/error_"
 """The velocity commands' per-episode mean |error| of each component (m/s for linear, rad/s for angular)."""
@@ -82,10 +84,18 @@ def _draw(axis: Axes, tag: str, values: dict[int, float], **style: Any) -> None:
 
 def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> Path:
     """Draw the run's success rate (with the held rate where the run logs it), or its velocity tracking errors
-    where it logs neither, over the mean reward; returns ``out``."""
-    series, segment_starts = read_scalars(run_dir, (SUCCESS_TAG, HELD_TAG, REWARD_TAG), (TRACKING_PREFIX,))
+    where it logs neither, over the mean grasp force (where logged) and the mean reward; returns ``out``."""
+    series, segment_starts = read_scalars(
+        run_dir, (SUCCESS_TAG, HELD_TAG, FORCE_TAG, REWARD_TAG), (TRACKING_PREFIX,)
+    )
     tracking = {tag: values for tag, values in series.items() if tag.startswith(TRACKING_PREFIX) and values}
-    figure, (top_axis, reward_axis) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
+    with_force = bool(series[FORCE_TAG])
+    figure, axes = plt.subplots(3 if with_force else 2, 1, figsize=(7.0, 7.5 if with_force else 5.5), sharex=True)
+    top_axis, reward_axis = axes[0], axes[-1]
+    if with_force:
+        _draw(axes[1], FORCE_TAG, series[FORCE_TAG], linewidth=1.2, color="tab:red")
+        axes[1].set_ylabel("mean grasp force per pad (N)")
+        axes[1].set_ylim(bottom=0.0)
     if tracking and not series[SUCCESS_TAG] and not series[HELD_TAG]:  # a velocity task
         for tag, values in tracking.items():
             _draw(top_axis, tag, values, linewidth=1.2, label=tag.removeprefix(TRACKING_PREFIX))
@@ -103,7 +113,7 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
     _draw(reward_axis, REWARD_TAG, series[REWARD_TAG], linewidth=1.2)
     reward_axis.set_ylabel("mean episode reward")
     reward_axis.set_xlabel("learning iteration")
-    for axis in (top_axis, reward_axis):
+    for axis in axes:
         for start in segment_starts:
             axis.axvline(start, color="0.6", linestyle=":", linewidth=1.0)
         axis.grid(alpha=0.3)

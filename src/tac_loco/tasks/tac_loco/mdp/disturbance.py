@@ -7,8 +7,10 @@ force: direction uniform on the sphere (drawn independently of the pull), magnit
 each held for a duration from ``push_duration_s`` after a quiet gap from ``gap_s``. The whole schedule is drawn at
 reset, so the substep kernel only reads device arrays inside the captured control step.
 
-The pull's kernel overwrites the object wrench every substep; this kernel runs after it and adds the push, so the
-event must come after the pull in the events dict (checked at construction).
+A push is a hand on the held object: it stops once the object-loss monitor (``GraspMonitor``) has latched the loss,
+also our choice. Pushed on through the 2 s grace period before such an episode ends, the dropped 50 g cylinder flew
+up to 30 m high, and with the gripper held open 64 CPU envs ended 16 episodes non-finite in 600 steps (0 once the
+push stops; docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ import torch
 import warp as wp
 
 from tac_loco.managers import EventTermCfg
+from tac_loco.managers.termination_manager import RESERVED
 from tac_loco.tasks.tac_loco.mdp.external_force import ObjectPullForce
+from tac_loco.tasks.tac_loco.mdp.terminations import GraspMonitor
 from tac_loco.utils.masked import assign_where
 
 if TYPE_CHECKING:
@@ -33,6 +37,7 @@ def push_object(
     push_start: wp.array2d[float],
     push_end: wp.array2d[float],
     push_force: wp.array2d[wp.vec3],
+    object_lost: wp.array[wp.bool],
     elapsed: wp.array[float],
     physics_dt: float,
     force_out: wp.array[wp.vec3],
@@ -41,9 +46,10 @@ def push_object(
     env = wp.tid()
     t = elapsed[env]
     force = wp.vec3(0.0)
-    for push in range(push_start.shape[1]):
-        if t >= push_start[env, push] and t < push_end[env, push]:
-            force = push_force[env, push]
+    if not object_lost[env]:
+        for push in range(push_start.shape[1]):
+            if t >= push_start[env, push] and t < push_end[env, push]:
+                force = push_force[env, push]
     elapsed[env] = t + physics_dt
     force_out[env] = force
     wrench[env] = wrench[env] + wp.spatial_vector(force, wp.vec3(0.0))
@@ -57,6 +63,7 @@ class ObjectDisturbance:
 
     def __init__(self, cfg: EventTermCfg, env: ManagerBasedRlEnv) -> None:
         _check_after_pull(cfg, env)
+        monitor = _grasp_monitor(env)
         low_duration, low_gap = cfg.params["push_duration_s"][0], cfg.params["gap_s"][0]
         _check_range("push_duration_s", cfg.params["push_duration_s"])
         _check_range("gap_s", cfg.params["gap_s"])
@@ -75,6 +82,7 @@ class ObjectDisturbance:
             "push_start": wp.from_torch(self.push_start, dtype=wp.float32),
             "push_end": wp.from_torch(self.push_end, dtype=wp.float32),
             "push_force": wp.from_torch(self.push_force, dtype=wp.vec3),
+            "object_lost": wp.from_torch(monitor.lost, dtype=wp.bool),
             "elapsed": wp.from_torch(self.elapsed, dtype=wp.float32),
             "force": wp.from_torch(self.force, dtype=wp.vec3),
         }
@@ -85,7 +93,9 @@ class ObjectDisturbance:
         wp.launch(
             push_object,
             dim=sim.num_envs,
-            inputs=[w["push_start"], w["push_end"], w["push_force"], w["elapsed"], self._physics_dt],
+            inputs=[
+                w["push_start"], w["push_end"], w["push_force"], w["object_lost"], w["elapsed"], self._physics_dt
+            ],
             outputs=[w["force"], sim.object_wrench_array],
             device=sim.device,
         )
@@ -117,6 +127,19 @@ def _check_range(name: str, value_range: tuple[float, float]) -> None:
     low, high = value_range
     if not 0.0 < low <= high:
         raise ValueError(f"object disturbance: {name}={tuple(value_range)} needs 0 < low <= high (seconds)")
+
+
+def _grasp_monitor(env: ManagerBasedRlEnv) -> GraspMonitor:
+    """The termination term that latches the object's loss, whose ``lost`` (N,) bool the kernel reads in place."""
+    manager = env.termination_manager
+    monitors = [manager.get_term(name) for name in manager.term_names if name not in RESERVED]
+    found = next((term for term in monitors if isinstance(term, GraspMonitor)), None)
+    if found is None:
+        raise ValueError(
+            "object disturbance pushes only a held object and needs a GraspMonitor termination term to tell; "
+            f"termination terms: {[name for name in manager.term_names if name not in RESERVED]}"
+        )
+    return found
 
 
 def _check_after_pull(cfg: EventTermCfg, env: ManagerBasedRlEnv) -> None:
