@@ -148,6 +148,11 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   for task in $TASKS; do
     resume=() left=$total
     latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    if [ -z "$latest" ] && ls "runs/$task/$RUN"/events.out.tfevents.* > /dev/null 2>&1; then
+      # a finished run's final checkpoint leaves the tree (git history keeps it); a lost one must not restart at 0
+      echo "$(date +%T) $task/$RUN: runs/$task/$RUN has event files but no checkpoint; not training it again" >> "$S/progress.txt"
+      continue
+    fi
     [ -n "$latest" ] && left=$((total - $(echo "$latest" | tr -dc 0-9) - 1))
     if [ "$left" -le 0 ]; then echo "$(date +%T) $task/$RUN: all $total iterations done" >> "$S/progress.txt"; continue; fi
     if [ -n "$latest" ]; then
@@ -166,7 +171,10 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
     policy="$S/logs/$task/$RUN/exported/policy.pt"  # trained by a repro earlier in this plan, else the repository's
     [ -f "$policy" ] || policy="runs/$task/$RUN/exported/policy.pt"
     [ -f "$policy" ] || policy="policies/$task/policy.pt"  # a finished run's export, shipped (policies/README.md)
-    if [ ! -f "$policy" ]; then echo "$(date +%T) $task/$RUN: no $policy to evaluate" >> "$S/progress.txt"; continue; fi
+    if [ ! -f "$policy" ]; then
+      echo "$(date +%T) $task/$RUN: no exported policy to evaluate (looked in $S/logs, runs/$task/$RUN, policies/$task)" >> "$S/progress.txt"
+      continue
+    fi
     echo "$(date +%T) $task/$RUN: evaluating $policy" >> "$S/progress.txt"
     for scenario in base $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac); do
       name="eval_${task}_$scenario"

@@ -5,6 +5,7 @@ import importlib.util
 import json
 import os
 import random
+import shutil
 import subprocess
 import tarfile
 import time
@@ -285,7 +286,23 @@ def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp
     assert result.returncode == 0, result.stderr
     assert "plan done" in result.stdout and (session / "plan.done").exists()
     progress = (session / "progress.txt").read_text()
-    assert progress.count("no_task/r0: no runs/no_task/r0/exported/policy.pt to evaluate") == 2  # each plan ran
+    assert progress.count("no_task/r0: no exported policy to evaluate (looked in") == 2  # each plan ran
+
+
+def test_gpu_suite_does_not_restart_a_run_whose_checkpoint_left_the_tree(tmp_path):
+    repo, session = tmp_path / "repo", tmp_path / "session"
+    (repo / "tasks" / "schedule").mkdir(parents=True)
+    shutil.copy(BENCHMARKS.parent / "tasks" / "schedule" / "short.yaml", repo / "tasks" / "schedule")
+    (repo / "runs" / "no_task" / "r0").mkdir(parents=True)
+    (repo / "runs" / "no_task" / "r0" / "events.out.tfevents.1.host").write_bytes(b"")
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task",
+           "RUN": "r0", "CUDA_GRAPH": "false"}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    assert "runs/no_task/r0 has event files but no checkpoint; not training it again" in (
+        session / "progress.txt"
+    ).read_text()
+    assert not (session / "results.jsonl").exists() or "train_no_task" not in (session / "results.jsonl").read_text()
 
 
 def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_path):
