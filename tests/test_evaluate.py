@@ -191,7 +191,7 @@ def evaluation(tmp_path_factory):
 def test_summary_holds_every_figure_with_exact_counts(evaluation):
     summary, folder = evaluation[0]
     assert summary["episodes"] == EPISODES and summary["num_envs"] == NUM_ENVS
-    assert summary["scenario"] == {"object": "sphere", "disturbance_n": 5.6}
+    assert summary["scenario"] == {"object": "sphere", "disturbance_n": 5.6, "gripper_offset": None}
     assert all(len(values) == EPISODES for values in summary["per_episode"].values())
     for key in DISTRIBUTION_KEYS:
         stats = summary["distributions"][key]
@@ -270,6 +270,8 @@ def test_comparison_names_a_file_that_is_not_a_summary(tmp_path):
         ("eval.traces=0", RunConfigError, r"eval\.traces=0 must be >= 1"),
         ("eval.object=banana", RunConfigError, r"eval\.object='banana'.*allowed"),
         ("eval.disturbance_n=-1", RunConfigError, r"eval\.disturbance_n=-1"),
+        ("eval.gripper_offset=3", RunConfigError, r"eval\.gripper_offset=3 must be a number in \[-2, 2\]"),
+        ("eval.gripper_offset=true", RunConfigError, r"eval\.gripper_offset=True must be a number"),
     ],
 )
 def test_bad_keys_fail_in_seconds_naming_the_key(override, error, message):
@@ -277,6 +279,22 @@ def test_bad_keys_fail_in_seconds_naming_the_key(override, error, message):
     with pytest.raises(error, match=message):
         evaluate(config("env.num_envs=2", "eval.episodes=4", override))
     assert time.monotonic() - start < 5.0, "the check must come before the env build"
+
+
+def one_second_trajectories(cfg) -> None:
+    """A 1 s trajectory in a 1.5 s episode: long enough for a dropped object to fall out of reach."""
+    cfg.commands["ee_position"].params["duration_range"] = (1.0, 1.0)
+    cfg.episode_length_s = 1.5
+
+
+def test_a_gripper_offset_that_opens_the_gripper_drops_the_object():
+    base = ("env.num_envs=2", "eval.episodes=2", "eval.traces=1")
+    held = evaluate(config(*base), cfg_transform=one_second_trajectories)
+    opened = evaluate(config(*base, "eval.gripper_offset=2"), cfg_transform=one_second_trajectories)
+    assert held["held_rate"] == 1.0 and opened["held_rate"] == 0.0
+    assert opened["scenario"]["gripper_offset"] == 2.0 and held["scenario"]["gripper_offset"] is None
+    assert opened["mean_grasp_force_n"] < held["mean_grasp_force_n"]
+    assert opened["mean_slip_fraction"] > held["mean_slip_fraction"]
 
 
 def test_evaluate_script_reports_the_policy_key():

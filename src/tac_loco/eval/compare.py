@@ -57,9 +57,9 @@ def load_summary(path: str | Path) -> dict[str, Any]:
 
 
 def paper_numbers(summary: dict[str, Any]) -> dict[str, float]:
-    """The paper's numbers for this summary's variant, none for another object or extra pushes."""
+    """The paper's numbers for this summary's variant, none for another object, extra pushes or a gripper offset."""
     scenario = summary.get("scenario") or {}
-    if scenario.get("object") or scenario.get("disturbance_n"):
+    if scenario.get("object") or scenario.get("disturbance_n") or scenario.get("gripper_offset") is not None:
         return {}
     return PAPER.get(summary["task"], {})
 

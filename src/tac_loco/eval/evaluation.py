@@ -6,6 +6,7 @@ previous files in place.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -20,6 +21,7 @@ from tac_loco.eval.plots import plot_retention, write_plots
 from tac_loco.eval.rollout import (
     GraspProbe,
     PullProbe,
+    SlipProbe,
     TraceProbe,
     TrackingProbe,
     check_evaluable,
@@ -75,15 +77,16 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     transform = chain(env_transform, scenario.transform(), cfg_transform)
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=transform)
     monitor, object_pull = check_evaluable(env, cfg.task.id)
-    policy = make_policy("eval.policy", policy_name, env)
+    policy = scenario.wrap_policy(make_policy("eval.policy", policy_name, env), env)
     grasp, tracking, pull = GraspProbe(env, monitor), TrackingProbe(env), PullProbe(env, object_pull)
-    traces = TraceProbe(env, traced)
-    run_episodes(env, policy, episodes, [grasp, tracking, pull, traces])
+    slip, traces = SlipProbe(env, monitor), TraceProbe(env, traced)
+    run_episodes(env, policy, episodes, [grasp, tracking, pull, slip, traces])
 
     per_episode = grasp.collect()
     ended_by = per_episode.pop("ended_by")
     per_episode.update(tracking.collect())
     per_episode.update(pull.collect())
+    per_episode.update(slip.collect())
     header = {
         "task": cfg.task.name,
         "task_id": cfg.task.id,
@@ -91,7 +94,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
         "seed": cfg.seed,
         "device": device,
         "num_envs": env.num_envs,
-        "scenario": {"object": scenario.object, "disturbance_n": scenario.disturbance_n},
+        "scenario": dataclasses.asdict(scenario),
     }
     summary = summarize(header, per_episode, ended_by, env.termination_manager.term_names, traces.traces)
     _write_outputs(cfg, summary, plots_dir)

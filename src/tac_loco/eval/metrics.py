@@ -11,15 +11,17 @@ from typing import Any
 import numpy as np
 import torch
 
-from tac_loco.eval.rollout import TRACKING_KEYS
+from tac_loco.eval.rollout import SLIP_KEY, TRACKING_KEYS
 
 RETENTION_BINS = 100
 """The retention curve is sampled at progress 0, 0.01, ..., 1."""
 HISTOGRAM_BINS = 30
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
-DISTRIBUTION_KEYS = (*TRACKING_KEYS, "final_ee_error_m", "peak_pull_force_n", "grasp_force_n", "gripper_width_mm")
-"""Per-episode quantities summarised as distributions (the paper's tracking-error figure, the ablation table, and
-the two that tell whether the policy did the task's motion and met its force)."""
+DISTRIBUTION_KEYS = (
+    *TRACKING_KEYS, "final_ee_error_m", "peak_pull_force_n", "grasp_force_n", "gripper_width_mm", SLIP_KEY
+)
+"""Per-episode quantities summarised as distributions (the paper's tracking-error figure, the ablation table, the
+two that tell whether the policy did the task's motion and met its force, and how often the object slid)."""
 
 
 def retention_curve(
@@ -84,6 +86,7 @@ def summarize(
         "pull_released_rate": float(per_episode["pull_released"].double().mean()),
         "mean_grasp_force_n": distributions["grasp_force_n"].get("mean"),
         "mean_gripper_width_mm": distributions["gripper_width_mm"].get("mean"),
+        "mean_slip_fraction": distributions[SLIP_KEY].get("mean"),
         "terminations": {
             name: float(ended_by[:, column].double().mean()) for column, name in enumerate(termination_names)
         },

@@ -30,6 +30,7 @@ def label(summary: dict[str, Any]) -> str:
     scenario = summary.get("scenario") or {}
     extras = [f"object {scenario['object']}"] if scenario.get("object") else []
     extras += [f"pushes <= {scenario['disturbance_n']:g} N"] if scenario.get("disturbance_n") else []
+    extras += [f"gripper offset {scenario['gripper_offset']:+g}"] if scenario.get("gripper_offset") is not None else []
     return summary["task"] + (f" ({', '.join(extras)})" if extras else "")
 
 

@@ -19,9 +19,10 @@ from typing import TYPE_CHECKING, Protocol, TypeVar
 import torch
 
 from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
+from tac_loco.tasks.tac_loco.constants import TacLocoRewardCfg
 from tac_loco.tasks.tac_loco.mdp.disturbance import ObjectDisturbance
 from tac_loco.tasks.tac_loco.mdp.external_force import ObjectPullForce
-from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, object_velocity_ee
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, grasp_relative_velocity, object_velocity_ee
 from tac_loco.tasks.tac_loco.mdp.rewards import grasp_force_norm
 from tac_loco.tasks.tac_loco.mdp.terminations import GRIPPER, GraspMonitor
 
@@ -43,6 +44,8 @@ GRASP_KEYS = {
 """Per-episode keys of the summary and the ``GraspMonitor.last_episode`` entry (and unit scale) each reads."""
 PULL_KEYS = ("peak_pull_force_n", "pull_released")
 """Per-episode pull keys of the summary (``PullProbe``): peak |F_ext| (N) and 1 where the pull snapped."""
+SLIP_KEY = "slip_fraction"
+"""Per episode, the share of its steps with the object held in which it slid faster than the slip reward's v_c."""
 TRACKING_KEYS = ("lin_vel_error_mps", "yaw_rate_error_radps", "ee_position_error_m")
 """Per-episode mean tracking errors: |v_x - v_x*| (m/s), |omega_z - omega_z*| (rad/s), ||p_ee - p_ee*|| (m)."""
 
@@ -221,6 +224,42 @@ class PullProbe:
 
     def collect(self) -> dict[str, torch.Tensor]:
         return {key: torch.cat(values) for key, values in self.results.items()}
+
+
+class SlipProbe:
+    """Per counted episode, the share of its held steps in which the object slid against the gripper faster than
+    v_c (``TacLocoRewardCfg.slip_velocity``, the slip reward's threshold): what that reward term counts, per episode.
+
+    A step counts while the episode runs and the grasp monitor has not latched a loss; like ``TrackingProbe`` it
+    leaves out the step that ends an episode. An episode without a held step reads 0.
+    """
+
+    def __init__(self, env: ManagerBasedRlEnv, monitor: GraspMonitor) -> None:
+        self._env, self._monitor = env, monitor
+        self._velocity = TacLocoRewardCfg().slip_velocity
+        n = env.num_envs
+        self._slipping = torch.zeros(n, device=env.device)
+        self._held = torch.zeros(n, device=env.device)
+        self._fraction = torch.zeros(n, device=env.device)
+        self.results: list[torch.Tensor] = []
+
+    def start_round(self, round_index: int, counted: torch.Tensor) -> None:
+        self._slipping.zero_()
+        self._held.zero_()
+
+    def after_step(self, pending: torch.Tensor, dones: torch.Tensor) -> None:
+        held = pending & ~dones & ~self._monitor.lost
+        slipping = grasp_relative_velocity(self._env).norm(dim=1) > self._velocity
+        self._slipping += (held & slipping).float()
+        self._held += held.float()
+        finished = pending & dones
+        self._fraction = torch.where(finished, self._slipping / self._held.clamp(min=1.0), self._fraction)
+
+    def end_round(self, size: int) -> None:
+        self.results.append(self._fraction[:size].clone().cpu())
+
+    def collect(self) -> dict[str, torch.Tensor]:
+        return {SLIP_KEY: torch.cat(self.results)}
 
 
 class TraceProbe:

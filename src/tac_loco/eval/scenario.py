@@ -1,7 +1,8 @@
-"""Generalisation scenarios of an evaluation: an object not seen in training, extra pushes on the object.
+"""Scenarios of an evaluation: an object not seen in training, extra pushes on the object (generalisation), and a
+fixed offset on the gripper action (a probe of how much grip the policy needs).
 
-Both are edits of the task's fresh env config (``make_env``'s ``cfg_transform``), so one task id serves every
-scenario and the policy sees exactly the observation layout it was trained on.
+The first two are edits of the task's fresh env config (``make_env``'s ``cfg_transform``), so one task id serves
+every scenario and the policy sees exactly the observation layout it was trained on; the offset wraps the policy.
 """
 
 from __future__ import annotations
@@ -11,11 +12,14 @@ import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+import torch
+
 from tac_loco.managers import EventTermCfg
 from tac_loco.run_checks import RunConfigError
 
 if TYPE_CHECKING:
-    from tac_loco.envs import ManagerBasedRlEnvCfg
+    from tac_loco.envs import ManagerBasedRlEnv, ManagerBasedRlEnvCfg
+    from tac_loco.policies import Policy
 
 CfgTransform = Callable[["ManagerBasedRlEnvCfg"], None]
 EVAL_OBJECTS = {"cylinder": "cylinder", "sphere": "sphere", "strawberry": "mesh", "box": "box", "capsule": "capsule"}
@@ -26,15 +30,20 @@ PUSH_DURATION_S = (0.2, 1.0)
 """How long each extra push lasts (our choice: the paper's pushes are by hand, of unstated duration)."""
 PUSH_GAP_S = (0.5, 1.5)
 """Quiet time before each push (our choice), so an 8 s trajectory sees about five pushes."""
+GRIPPER_ACTION_TERM = "gripper"
+MAX_GRIPPER_OFFSET = 2.0
+"""The gripper action is clipped to [-1, 1], so an offset beyond 2 changes nothing more."""
 
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
     """``object``: a key of ``EVAL_OBJECTS`` or None (the task's own); ``disturbance_n``: the largest extra push
-    (N), or None for none."""
+    (N), or None for none; ``gripper_offset``: added to the policy's gripper action before the env clips it (+ opens:
+    0.006 m of finger target per unit, docs/physics.md, "Gripper"), or None."""
 
     object: str | None = None
     disturbance_n: float | None = None
+    gripper_offset: float | None = None
 
     @classmethod
     def from_eval_cfg(cls, eval_cfg: Any) -> Scenario:
@@ -47,7 +56,28 @@ class Scenario:
             if isinstance(force, bool) or not isinstance(force, int | float) or not math.isfinite(force) or force <= 0:
                 raise RunConfigError(f"eval.disturbance_n={force!r} must be a force > 0 N (null: no extra pushes)")
             force = float(force)
-        return cls(object=name, disturbance_n=force)
+        offset = eval_cfg.get("gripper_offset")
+        if offset is not None:
+            if isinstance(offset, bool) or not isinstance(offset, int | float) or not abs(offset) <= MAX_GRIPPER_OFFSET:
+                raise RunConfigError(
+                    f"eval.gripper_offset={offset!r} must be a number in [-{MAX_GRIPPER_OFFSET:g}, "
+                    f"{MAX_GRIPPER_OFFSET:g}] (null: the policy's own gripper action)"
+                )
+            offset = float(offset)
+        return cls(object=name, disturbance_n=force, gripper_offset=offset)
+
+    def wrap_policy(self, policy: Policy, env: ManagerBasedRlEnv) -> Policy:
+        """The policy with ``gripper_offset`` added to its gripper action (itself when there is no offset)."""
+        if self.gripper_offset is None:
+            return policy
+        slices = env.action_manager.term_slices
+        if GRIPPER_ACTION_TERM not in slices:
+            raise RunConfigError(
+                f"eval.gripper_offset needs a '{GRIPPER_ACTION_TERM}' action term; this task's: {sorted(slices)}"
+            )
+        offset = torch.zeros(env.num_actions, device=env.device)
+        offset[slices[GRIPPER_ACTION_TERM]] = self.gripper_offset
+        return lambda obs: policy(obs) + offset
 
     def transform(self) -> CfgTransform:
         """The config edit that sets this scenario up."""
