@@ -22,6 +22,7 @@
 # policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
+# PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env) and train.py eager beside --cuda-graph, both tasks; when its tests
@@ -139,6 +140,11 @@ short_runs() {  # the soak beside short training runs of both tasks
   step train_go2_flat $(limit "$GO2_MIN" 180) python train.py task=go2_flat train.log_dir="$S/logs" \
     train.run_name="$RUN" train.max_minutes="$GO2_MIN"
   wait "$soak"
+}
+
+soak() {  # the 100 M env-steps of random actions with pulls at 4096 envs, alone on the GPU (SOAK_MIN caps it)
+  step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
+    --device cuda:0 --max-minutes "$SOAK_MIN"
 }
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
@@ -319,7 +325,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph repro eval"
+PLANS="plan bench graph repro eval soak"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -342,6 +348,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       graph) graph ;;
       repro) repro ;;
       eval) evaluations ;;
+      soak) soak ;;
     esac
   done
   touch "$S/plan.done"

@@ -11,6 +11,9 @@ A push is a hand on the held object: it stops once the object-loss monitor (``Gr
 also our choice. Pushed on through the 2 s grace period before such an episode ends, the dropped 50 g cylinder flew
 up to 30 m high, and with the gripper held open 64 CPU envs ended 16 episodes non-finite in 600 steps (0 once the
 push stops; docs/reliability.md).
+
+The pull's kernel overwrites the object wrench every substep; this kernel runs after it and adds the push, so the
+event must come after the pull in the events dict (checked at construction).
 """
 
 from __future__ import annotations
