@@ -11,6 +11,8 @@ counted at their caller. Each one stops the host from queueing work ahead of the
 ``torch_ops_per_step`` counts the torch ops one env step dispatches that launch a kernel (views and bare allocations
 left out), on the masked reset path that CUDA always takes: on the GPU the managers' time grows with this count
 (4.3-4.7 us an op on an H100 at 4096 envs, docs/benchmarks.md), so it is measured on the CPU too.
+``--op-census TOP`` adds ``torch_ops_by_function``: the TOP ``file:function`` of ``tac_loco`` that dispatch the most
+of those ops (the innermost frame of each), the map of where fusing kernels would pay.
 With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
 (``tac_loco.utils.cuda_graph``: managers and physics in one graph) and replayed, after the eager loops, in the same
 process; ``graph_physics_share`` is its time's share that physics alone takes.
@@ -89,29 +91,36 @@ NO_KERNEL_OPS = frozenset({"aten.empty.memory_format", "aten.empty_like.default"
 
 
 class _KernelOpCounter(TorchDispatchMode):
-    """Counts the dispatched torch ops that launch a kernel (not views, not bare allocations)."""
+    """Counts the dispatched torch ops that launch a kernel (not views, not bare allocations); with ``attribute``,
+    also per ``file:function`` of the innermost ``tac_loco`` frame that dispatched each (what a fusion would merge)."""
 
-    def __init__(self) -> None:
+    def __init__(self, attribute: bool = False) -> None:
         super().__init__()
         self.count = 0
+        self.by_function: collections.Counter = collections.Counter()
+        self._attribute = attribute
 
     def __torch_dispatch__(
         self, func: torch._ops.OpOverload, types: tuple, args: tuple = (), kwargs: dict | None = None
     ) -> object:
         if not func.is_view and str(func) not in NO_KERNEL_OPS:
             self.count += 1
+            if self._attribute:
+                frames = [frame for frame in traceback.extract_stack() if "/src/tac_loco/" in frame.filename]
+                where = f"{frames[-1].filename.split('/src/')[-1]}:{frames[-1].name}" if frames else "outside tac_loco"
+                self.by_function[where] += 1
         return func(*args, **(kwargs or {}))
 
 
-def _torch_ops_per_step(env: ManagerBasedRlEnv, actions: torch.Tensor) -> int:
+def _torch_ops_per_step(env: ManagerBasedRlEnv, actions: torch.Tensor, attribute: bool = False) -> _KernelOpCounter:
     """Kernel-launching torch ops of one ``env.step`` on the masked reset path (``host_checks`` off, as on CUDA)."""
     host_checks, env.host_checks = env.host_checks, False
     try:
-        with _KernelOpCounter() as counter:
+        with _KernelOpCounter(attribute) as counter:
             env.step(actions)
     finally:
         env.host_checks = host_checks
-    return counter.count
+    return counter
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -122,7 +131,11 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--warmup", type=int, default=20, help="untimed steps first (graph capture, allocator)")
     parser.add_argument("--task", default=STAND_TASK_ID)
     parser.add_argument("--cuda-graph", action="store_true", help="also time the env step replayed as a CUDA graph")
+    parser.add_argument("--op-census", type=int, default=0, metavar="TOP",
+                        help="also list the TOP tac_loco functions that dispatch the most of the step's torch ops")
     args = parser.parse_args(argv)
+    if args.op_census < 0:
+        parser.error(f"--op-census must be >= 0 (0: no census), got {args.op_census}")
     if args.cuda_graph and not args.device.startswith("cuda"):
         parser.error(f"--cuda-graph needs a CUDA --device, got {args.device!r}")
 
@@ -137,7 +150,7 @@ def main(argv: list[str] | None = None) -> dict:
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
         physics_s = _timed(env.sim.step, args.steps, args.device)
         syncs = _host_syncs(lambda: env.step(actions), args.device)
-        torch_ops = _torch_ops_per_step(env, actions)
+        ops = _torch_ops_per_step(env, actions, attribute=args.op_census > 0)
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             graphed = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
             _timed(graphed, args.warmup, args.device)
@@ -154,8 +167,10 @@ def main(argv: list[str] | None = None) -> dict:
         "manager_overhead": round(env_s / physics_s - 1.0, 4),
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
         "host_syncs": syncs,
-        "torch_ops_per_step": torch_ops,
+        "torch_ops_per_step": ops.count,
     }
+    if args.op_census:
+        result["torch_ops_by_function"] = dict(ops.by_function.most_common(args.op_census))
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

@@ -58,8 +58,19 @@ def test_env_benchmark_counts_the_kernel_launching_ops_of_the_masked_step():
     env.step(actions)
     with env_benchmark._KernelOpCounter() as idle:  # the CPU's shortcut: no env done, no reset work
         env.step(actions)
-    masked = env_benchmark._torch_ops_per_step(env, actions)
+    masked = env_benchmark._torch_ops_per_step(env, actions).count
     assert masked > idle.count > 0 and env.host_checks  # the CUDA path counted, the env's setting restored
+    census = env_benchmark._torch_ops_per_step(env, actions, attribute=True)
+    assert census.count == masked == sum(census.by_function.values())
+    assert all(where.startswith("tac_loco/") for where in census.by_function), census.by_function
+
+
+def test_env_benchmark_op_census_lists_the_top_functions(capsys):
+    argv = ["--num-envs", "2", "--steps", "1", "--warmup", "1", "--device", "cpu", "--op-census", "3"]
+    result = load("env").main(argv)
+    top = result["torch_ops_by_function"]
+    assert len(top) == 3 and sorted(top.values(), reverse=True) == list(top.values())
+    assert sum(top.values()) <= result["torch_ops_per_step"]
 
 
 def _train_benchmark_rank(rank: int) -> dict:
