@@ -8,7 +8,9 @@ The paper's force law, per env and physics substep, with p_e = p0 - p and p_hat 
 It runs as a Warp kernel before every physics substep inside the captured control step. The anchor p0 is latched
 from the object's position at the first substep after a reset, i.e. where the reset placed the grasped object.
 Note that the printed damping term has the sign of the velocity along p_hat: it weakens the pull while the object
-moves away from p0 (|c p_dot| <= 0.5 N s/m x speed, small beside the spring); we implement it as printed.
+moves away from p0 and strengthens it on the way back (|c p_dot| <= 0.5 N s/m x speed, small beside the spring on the
+held object), so it feeds energy into a dropped object's motion (docs/task.md measures it); we implement it as
+printed.
 """
 
 from __future__ import annotations
