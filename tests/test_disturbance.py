@@ -43,15 +43,16 @@ def test_pushes_before_the_pull_are_rejected():
 
 
 def test_a_dropped_object_is_pushed_no_more():
-    """Once the grasp monitor latches the loss, the push stops: pushed on through the grace period, the dropped
-    cylinder was flung tens of metres."""
+    """Once the grasp monitor latches the loss, the push stops (pushed on through the 2 s grace period, the dropped
+    cylinder flew up to 30 m high), while a held object is pushed."""
     env = make_task_env(TASK, 2, "cpu", seed=0, cfg_transform=add_pushes)
     pushes, monitor = env.event_manager.get_term("pushes"), env.termination_manager.get_term("object_lost")
     open_gripper = torch.zeros(env.num_envs, env.num_actions)
     open_gripper[:, env.action_manager.term_slices["gripper"]] = 1.0
-    start = env.sim.data.object_pose[:, :3].clone()
+    pushed_while_held = False
     for _ in range(60):
         env.step(open_gripper)
         assert bool((pushes.force[monitor.lost] == 0).all()), "a lost object is still pushed"
+        pushed_while_held |= bool((pushes.force[~monitor.lost].norm(dim=1) > 0).any())
     assert bool(monitor.lost.all()), "the open gripper should have dropped both objects"
-    assert float((env.sim.data.object_pose[:, :3] - start).norm(dim=1).max()) < 1.0
+    assert pushed_while_held, "the pushes act until the loss"
