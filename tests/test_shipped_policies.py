@@ -5,25 +5,21 @@ from pathlib import Path
 
 import pytest
 import torch
-import yaml
 
-from tac_loco.launch import make_task_env
+from tac_loco.launch import make_task_env, task_file_ids
 from tac_loco.policies import make_policy
 from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((REPO / "policies").glob("*/policy.pt"))
-
-
-def task_id(task: str) -> str:
-    """The registered id of a ``task=`` name, read from its Hydra config group."""
-    return yaml.safe_load((REPO / "tasks" / "task" / f"{task}.yaml").read_text())["id"]
+TASK_IDS = task_file_ids(REPO / "tasks" / "task")
+"""``task=`` name -> registered id, from the Hydra config group."""
 
 
 def ee_tracking_error(task: str, policy_name: str, steps: int = 60) -> tuple[float, bool]:
     """Mean body-frame EE error (m) to the commanded reference over 2 envs and ``steps`` control steps from one seed,
     and whether every action was finite."""
-    env = make_task_env(task_id(task), 2, "cpu", seed=0)
+    env = make_task_env(TASK_IDS[task], 2, "cpu", seed=0)
     policy = make_policy("play.policy", policy_name, env)
     obs, errors, finite = env.get_observations(), [], True
     with torch.inference_mode():

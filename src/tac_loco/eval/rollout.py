@@ -22,8 +22,8 @@ from tac_loco.envs.mdp.observations import base_ang_vel, base_lin_vel
 from tac_loco.tasks.tac_loco.constants import TacLocoRewardCfg
 from tac_loco.tasks.tac_loco.mdp.disturbance import ObjectDisturbance
 from tac_loco.tasks.tac_loco.mdp.external_force import ObjectPullForce
-from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, grasp_relative_velocity, object_velocity_ee
-from tac_loco.tasks.tac_loco.mdp.rewards import grasp_force_norm
+from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b, object_velocity_ee
+from tac_loco.tasks.tac_loco.mdp.rewards import grasp_force_norm, object_slip
 from tac_loco.tasks.tac_loco.mdp.terminations import GRIPPER, GraspMonitor
 
 if TYPE_CHECKING:
@@ -237,6 +237,7 @@ class SlipProbe:
     def __init__(self, env: ManagerBasedRlEnv, monitor: GraspMonitor) -> None:
         self._env, self._monitor = env, monitor
         self._velocity = TacLocoRewardCfg().slip_velocity
+        """v_c (m/s) of the slip reward, which ``object_slip`` compares the object's speed in the gripper with."""
         n = env.num_envs
         self._slipping = torch.zeros(n, device=env.device)
         self._held = torch.zeros(n, device=env.device)
@@ -249,8 +250,7 @@ class SlipProbe:
 
     def after_step(self, pending: torch.Tensor, dones: torch.Tensor) -> None:
         held = pending & ~dones & ~self._monitor.lost
-        slipping = grasp_relative_velocity(self._env).norm(dim=1) > self._velocity
-        self._slipping += (held & slipping).float()
+        self._slipping += torch.where(held, object_slip(self._env, self._velocity), 0.0)
         self._held += held.float()
         finished = pending & dones
         self._fraction = torch.where(finished, self._slipping / self._held.clamp(min=1.0), self._fraction)
@@ -326,6 +326,4 @@ EventT = TypeVar("EventT")
 
 def _event_instance(env: ManagerBasedRlEnv, cls: type[EventT]) -> EventT | None:
     """The event term instance of class ``cls``, or None when the task has none."""
-    manager = env.event_manager
-    instances = [manager.get_term(name) for name in manager.term_names]
-    return next((instance for instance in instances if isinstance(instance, cls)), None)
+    return next(iter(env.event_manager.instances_of(cls)), None)

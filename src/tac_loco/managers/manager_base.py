@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import torch
 
@@ -12,6 +12,8 @@ from tac_loco.managers.term_resolution import Term, TermSpec
 
 if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
+
+T = TypeVar("T")
 
 
 class ManagerBase(ABC):
@@ -42,6 +44,10 @@ class ManagerBase(ABC):
             if term.name == name:
                 return term.instance
         raise KeyError(f"unknown {self.term_kind} '{name}'; allowed: {[term.name for term in self._bound]}")
+
+    def instances_of(self, cls: type[T]) -> list[T]:
+        """The instances of class terms of type ``cls``, in config order (a term found by what it is, not its name)."""
+        return [term.instance for term in self._bound if isinstance(term.instance, cls)]
 
     def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
         """The manager's episode statistics, then its buffers and its terms reset for the envs of ``env_mask``."""

@@ -25,7 +25,6 @@ import torch
 import warp as wp
 
 from tac_loco.managers import EventTermCfg
-from tac_loco.managers.termination_manager import RESERVED
 from tac_loco.tasks.tac_loco.mdp.external_force import ObjectPullForce
 from tac_loco.tasks.tac_loco.mdp.terminations import GraspMonitor
 from tac_loco.utils.masked import assign_where
@@ -134,15 +133,13 @@ def _check_range(name: str, value_range: tuple[float, float]) -> None:
 
 def _grasp_monitor(env: ManagerBasedRlEnv) -> GraspMonitor:
     """The termination term that latches the object's loss, whose ``lost`` (N,) bool the kernel reads in place."""
-    manager = env.termination_manager
-    monitors = [manager.get_term(name) for name in manager.term_names if name not in RESERVED]
-    found = next((term for term in monitors if isinstance(term, GraspMonitor)), None)
-    if found is None:
+    monitors = env.termination_manager.instances_of(GraspMonitor)
+    if not monitors:
         raise ValueError(
             "object disturbance pushes only a held object and needs a GraspMonitor termination term to tell; "
-            f"termination terms: {[name for name in manager.term_names if name not in RESERVED]}"
+            f"termination terms: {env.termination_manager.term_names}"
         )
-    return found
+    return monitors[0]
 
 
 def _check_after_pull(cfg: EventTermCfg, env: ManagerBasedRlEnv) -> None:
