@@ -25,9 +25,9 @@
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
-# (physics_profile.py --env) and train.py eager beside --cuda-graph, both tasks; when its tests
-# and the graphed training benchmark pass, a later repro in the same plan trains with train.cuda_graph=true
-# (CUDA_GRAPH=auto, the default; true or false force it).
+# (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
+# (and with --tf32), both tasks; when its tests and the graphed training benchmark pass, a later repro in the same
+# plan trains with train.cuda_graph=true (CUDA_GRAPH=auto, the default; true or false force it).
 # The Warp kernel cache comes back once (kernel_cache.tgz.part.*, when under 45 MiB); carried back in .kernel_cache/
 # (git-ignored) on a later lease's start call, it spares that machine the first compile. benchmarks/precompile_cuda.py
 # writes the same parts on a machine without a GPU.
@@ -100,12 +100,13 @@ bench() {  # the benchmarks, before and after, the CUDA-only tests and the physi
 graph() {  # the captured CUDA graphs: their tests, then each benchmark eager and replayed
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local tests_rc train_rc
-  step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_sync_free.py
+  step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_sync_free.py tests/test_rl_tf32.py
   tests_rc=$LAST_RC
   step graph_env_4096 300 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 --cuda-graph
   step env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20
   step graph_env_profile_4096 150 python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 \
     --steps 20 --cuda-graph
+  step rollout_profile_4096 200 python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
   step train_4096 150 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0
   step graph_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
     --cuda-graph

@@ -2,6 +2,7 @@
 
     python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
+    python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
 
 The tactile task's scene (Go2 + WidowX 250s + object, 100 Hz taxel update) is built, its control step captured as
 one CUDA graph and replayed ``--steps`` times under PyTorch's profiler (CUPTI sees the kernels inside the graph);
@@ -13,6 +14,11 @@ without graph tracing), the step is run eagerly once under Warp's activity timer
 ``step_ms`` tells whether the GPU is busy all step (the managers' cost is their kernels' run time) or waits for the
 host (their launches); ``warp_kernel_ms_per_step`` and ``torch_kernel_ms_per_step`` split the kernel time into the
 simulation's Warp kernels (named with Warp's module hash) and the managers' and policy-side torch kernels.
+
+``--rollout`` profiles what training collects: the runner's captured rollout of ``--task`` (``train.cuda_graph``:
+each env step with the actor's and critics' forward passes and the rollout storage), replayed ``--steps`` times;
+every per-step figure is per env step (a replay holds ``env_steps_per_replay`` of them), so its
+``torch_kernel_ms_per_step`` against ``--env --cuda-graph``'s tells what the policy side adds to the env step.
 """
 
 from __future__ import annotations
@@ -96,15 +102,19 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--env", action="store_true", help="profile the env step of --task, not the physics alone")
     parser.add_argument("--task", default="TacLoco-Go2-WX250s-Tactile-v0")
     parser.add_argument("--cuda-graph", action="store_true", help="with --env: replay the env step as one graph")
+    parser.add_argument("--rollout", action="store_true", help="profile the training rollout of --task (captured)")
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
     if args.cuda_graph and not args.env:
         parser.error("--cuda-graph profiles the env step: pass --env too (the physics alone is always a graph)")
+    if args.rollout and (args.env or args.cuda_graph):
+        parser.error("--rollout profiles the captured training rollout: pass it without --env and --cuda-graph")
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
-        sim, step, name = _env_step(args) if args.env else _physics_step(args)
+        builder = _rollout_step if args.rollout else _env_step if args.env else _physics_step
+        sim, step, name, env_steps_per_call = builder(args)
         for _ in range(10):
             step()
         torch.cuda.synchronize()
@@ -112,19 +122,20 @@ def main(argv: list[str] | None = None) -> dict:
         for _ in range(args.steps):
             step()
         torch.cuda.synchronize()
-        step_ms = (time.perf_counter() - start) / args.steps * 1e3
+        step_ms = (time.perf_counter() - start) / (args.steps * env_steps_per_call) * 1e3
         durations, counts, warp_us = _profile_graph(step, args.steps)
-        source, steps = f"torch.profiler over {name}", args.steps
-        if not durations and not args.env:
+        source, steps = f"torch.profiler over {name}", args.steps * env_steps_per_call
+        if not durations and not (args.env or args.rollout):
             durations, counts = _profile_eager(sim)
             source, steps, warp_us = "warp activity timer over one eager step", 1, sum(durations.values())
     kernel_ms = sum(durations.values()) / steps / 1e3
     result = {
-        "benchmark": "env_profile" if args.env else "physics_profile",
+        "benchmark": "rollout_profile" if args.rollout else "env_profile" if args.env else "physics_profile",
         "device_name": torch.cuda.get_device_name(args.device),
         "num_envs": args.num_envs,
-        "task": args.task if args.env else None,
-        "cuda_graph": args.cuda_graph,
+        "task": args.task if args.env or args.rollout else None,
+        "cuda_graph": args.cuda_graph or args.rollout,
+        "env_steps_per_replay": env_steps_per_call,
         "source": source,
         "step_ms": round(step_ms, 3),
         "kernel_ms_per_step": round(kernel_ms, 3),
@@ -138,29 +149,46 @@ def main(argv: list[str] | None = None) -> dict:
     return result
 
 
-def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str]:
-    """(simulation, its step, what the profile runs) of the tactile task's scene."""
+def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
+    """(simulation, its step, what the profile runs, env steps per call) of the tactile task's scene."""
     from tac_loco.robots.entities import go2_wx250s_scene_cfg
     from tac_loco.sim import Simulation
 
     sim = Simulation(go2_wx250s_scene_cfg(num_envs=args.num_envs, device=args.device))
-    return sim, sim.step, "graph replays of the physics step"
+    return sim, sim.step, "graph replays of the physics step", 1
 
 
-def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str]:
+def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
     """(simulation, the env step of ``args.task`` with fixed random actions, eager or replayed after 3 eager
-    warm-up steps, what the profile runs)."""
+    warm-up steps, what the profile runs, env steps per call)."""
     from tac_loco.launch import make_task_env
     from tac_loco.utils.cuda_graph import CapturedGraph
 
     env = make_task_env(args.task, args.num_envs, args.device, seed=0)
     actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=args.device)
     if not args.cuda_graph:
-        return env.sim, lambda: env.step(actions), "eager env steps"
+        return env.sim, lambda: env.step(actions), "eager env steps", 1
     for _ in range(3):
         env.step(actions)
     graph = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
-    return env.sim, graph, "graph replays of the env step"
+    return env.sim, graph, "graph replays of the env step", 1
+
+
+def _rollout_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
+    """(simulation, the runner's captured rollout of ``args.task`` after two training iterations (an eager rollout,
+    then the capture), what the profile runs, env steps per replay). Replays only collect: the storage is
+    overwritten in place, and no update runs between them."""
+    from tac_loco.envs import rl_cfg
+    from tac_loco.launch import make_task_env
+    from tac_loco.rl.runner import TacLocoRunner
+
+    env = make_task_env(args.task, args.num_envs, args.device, seed=0)
+    train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard", cuda_graph=True)
+    runner = TacLocoRunner(env, train_cfg, log_dir=None, device=args.device, run_config={})
+    runner.learn(2)
+    graph = list(runner.rollout_graphs.values())[-1]
+    steps = train_cfg["num_steps_per_env"]
+    return env.sim, graph, f"graph replays of the training rollout ({steps} env steps each)", steps
 
 
 if __name__ == "__main__":

@@ -13,7 +13,8 @@ seconds per timed iteration (as the runner times them: the rollout ends with one
 at the end (torch's cache, Warp's simulation arrays, the CUDA contexts; 0 on the CPU for both). The runner has no
 log directory here, so the logger's per-step bookkeeping (a handful of small device ops) is not timed.
 ``--cuda-graph`` replays each rollout (policy, env steps, storage) as one captured CUDA graph after the first, eager
-one (``train.cuda_graph``); the warm-up iterations include that capture.
+one (``train.cuda_graph``); the warm-up iterations include that capture. ``--tf32`` runs the policy and the PPO
+update with TF32 matmuls (``train.tf32``: about 1e-3 relative error per matmul, off by default).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--warmup", type=int, default=1)
     parser.add_argument("--device", default="auto", help="cpu, cuda:N, or auto; under torchrun, cuda means cuda:<rank>")
     parser.add_argument("--cuda-graph", action="store_true", help="replay each rollout as one CUDA graph (CUDA only)")
+    parser.add_argument("--tf32", action="store_true", help="TF32 matmuls and convolutions on CUDA (train.tf32)")
     args = parser.parse_args(argv)
     if args.cuda_graph and args.warmup < 2:
         parser.error(f"--cuda-graph needs --warmup >= 2 (an eager rollout, then the capture), got {args.warmup}")
@@ -50,7 +52,7 @@ def main(argv: list[str] | None = None) -> dict:
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
         env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
-        train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard", cuda_graph=args.cuda_graph)
+        train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard", cuda_graph=args.cuda_graph, tf32=args.tf32)
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
         runner.learn(args.warmup)
@@ -70,6 +72,7 @@ def main(argv: list[str] | None = None) -> dict:
         "num_envs": args.num_envs,
         "iterations": args.iterations,
         "cuda_graph": args.cuda_graph,
+        "tf32": args.tf32,
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),
