@@ -23,6 +23,8 @@
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
+# PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
+# REPRO_PARALLEL=1 trains a repro's TASKS at once.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
@@ -143,12 +145,26 @@ short_runs() {  # the soak beside short training runs of both tasks
   wait "$soak"
 }
 
+share() {  # SHARE_K trainings at once on the one GPU (each 4096 envs, captured rollouts): is sharing it worth more
+  # than one run at a time? Each process times 20 iterations after its build; the timed spans overlap when the
+  # builds take about as long. The sum of a group's env_steps_per_s against the one-process line answers it.
+  local k i
+  for k in ${SHARE_K:-1 2 3}; do
+    for i in $(seq "$k"); do
+      step "share_${k}_$i" 420 python benchmarks/train.py --num-envs 4096 --iterations 20 --warmup 2 --device cuda:0 \
+        --cuda-graph &
+    done
+    wait
+  done
+}
+
 soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 envs, alone on the GPU (SOAK_MIN caps it)
   step soak_4096 $(limit "$SOAK_MIN" 180) python benchmarks/soak.py --num-envs 4096 --env-steps 100000000 \
     --device cuda:0 --max-minutes "$SOAK_MIN"
 }
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
+  # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU (PLAN=share measures what that gains), else in turn
   local task latest resume total left graph_flag
   graph_flag=$(graph_override) || return 2
   total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
@@ -168,8 +184,10 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
     fi
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
-      train.max_iterations="$left" "$graph_flag" "${resume[@]}"
+      train.max_iterations="$left" "$graph_flag" "${resume[@]}" &
+    [ "${REPRO_PARALLEL:-0}" = 1 ] || wait
   done
+  wait
 }
 
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
@@ -326,7 +344,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph repro eval soak"
+PLANS="plan bench graph repro eval soak share"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -350,6 +368,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       repro) repro ;;
       eval) evaluations ;;
       soak) soak ;;
+      share) share ;;
     esac
   done
   touch "$S/plan.done"
