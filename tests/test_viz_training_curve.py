@@ -12,7 +12,9 @@ from tac_loco.viz.training_curve import (
     REWARD_TAG,
     SUCCESS_TAG,
     TRACKING_PREFIX,
+    main,
     plot_training_curve,
+    plot_training_curves,
     read_scalars,
 )
 
@@ -89,3 +91,22 @@ def test_a_run_that_logs_its_grasp_force_gets_a_force_panel(tmp_path):
     assert sorted(read_scalars(with_force, (FORCE_TAG,))[0][FORCE_TAG]) == [0, 1, 2, 3]
     images = [Image.open(plot_training_curve(run, tmp_path / f"{run.name}.png", "run")) for run in (plain, with_force)]
     assert images[1].size[1] > images[0].size[1], "the force panel makes the figure taller"
+
+
+def test_several_runs_share_one_figure_one_line_each(tmp_path):
+    tactile, proprio = tmp_path / "tac_loco" / "short_s0", tmp_path / "tac_loco_proprio" / "short_s0"
+    write_segment(tactile, range(5), success=0.8, tags=(SUCCESS_TAG, HELD_TAG, FORCE_TAG, REWARD_TAG))
+    write_segment(proprio, range(3), success=0.1)  # no held or force scalars: no line in those panels
+    one = Image.open(plot_training_curves([tactile], tmp_path / "one.png"))
+    both = Image.open(plot_training_curves([tactile, proprio], tmp_path / "both.png"))
+    assert one.size == both.size and one.tobytes() != both.tobytes()
+    main([str(tactile), str(proprio), "--out", str(tmp_path / "cli.png")])
+    assert Image.open(tmp_path / "cli.png").size == both.size
+
+
+def test_runs_of_the_same_name_are_refused(tmp_path):
+    first, second = tmp_path / "a" / "tac_loco" / "s0", tmp_path / "b" / "tac_loco" / "s0"
+    write_segment(first, range(2), success=0.5)
+    write_segment(second, range(2), success=0.5)
+    with pytest.raises(ValueError, match="must differ in <task>/<run>"):
+        plot_training_curves([first, second], tmp_path / "x.png")

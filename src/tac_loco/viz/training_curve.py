@@ -4,6 +4,13 @@ tasks, with their mean grasp force in a panel of its own, and the per-episode ve
 task (``TacLoco-Go2-Flat-v0``), which logs no success.
 
     python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
+    python -m tac_loco.viz.training_curve runs/*/short_s0 --out docs/images/training_curves_short_s0.png
+
+With several run directories (the variants of one schedule) it draws them on shared panels instead, one line per
+run labelled ``<task>/<run>``: success, held to the end, mean grasp force and mean reward against the iteration,
+so the variants' learning compares at a glance (a run that never logged a scalar leaves no line in that panel).
+Each run's resumed segments are marked in its colour: a call resumed with fresh envs (``train.fresh_envs``) logs, in
+its first iterations, only the episodes that ended early, so its curve dips there.
 
 Reads every tensorboard event file of the run directory, so a run resumed over several calls (one event file per
 call) gives one curve; where two files log the same iteration the later file wins. Resumed segments are marked.
@@ -126,13 +133,59 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
     return out
 
 
+COMPARED_PANELS = (
+    (SUCCESS_TAG, "success rate", (0.0, 1.0)),
+    (HELD_TAG, "held to the end", (0.0, 1.0)),
+    (FORCE_TAG, "mean grasp force per pad (N)", (0.0, None)),
+    (REWARD_TAG, "mean episode reward", (None, None)),
+)
+"""The panels of the several-run figure: tag, axis label, y limits (None: matplotlib's)."""
+
+
+def plot_training_curves(run_dirs: list[Path], out: Path, title: str | None = None) -> Path:
+    """Several runs on shared panels (``COMPARED_PANELS``), one line per run labelled ``<task>/<run>``; returns
+    ``out``. Each run's resumed segments merge as in ``plot_training_curve``."""
+    labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
+    runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in COMPARED_PANELS)) for run_dir in run_dirs]
+    colours = [f"C{index}" for index in range(len(runs))]
+    figure, axes = plt.subplots(len(COMPARED_PANELS), 1, figsize=(7.5, 9.5), sharex=True)
+    for axis, (tag, ylabel, (bottom, top)) in zip(axes, COMPARED_PANELS, strict=True):
+        for label, colour, (series, segment_starts) in zip(labels, colours, runs, strict=True):
+            steps = sorted(series[tag])
+            if steps:
+                axis.plot(steps, [series[tag][step] for step in steps], linewidth=1.2, color=colour, label=label)
+            for start in segment_starts:
+                axis.axvline(start, color=colour, linestyle=":", linewidth=0.8, alpha=0.6)
+        if not any(series[tag] for series, _ in runs):
+            axis.text(0.5, 0.5, f"{tag} logged by none of these runs", ha="center", va="center",
+                      transform=axis.transAxes, color="0.4")
+        axis.set_ylabel(ylabel)
+        axis.set_ylim(bottom=bottom, top=top)
+        axis.grid(alpha=0.3)
+    axes[0].legend(fontsize="small", loc="lower right")
+    axes[-1].set_xlabel("learning iteration")
+    figure.suptitle(title or "training curves")
+    figure.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as temporary:
+        figure.savefig(temporary, dpi=120, format="png")
+    plt.close(figure)
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_dir", type=Path, help="a run directory holding tensorboard event files")
+    parser.add_argument("run_dirs", type=Path, nargs="+", metavar="run_dir",
+                        help="a run directory holding tensorboard event files; several: one figure comparing them")
     parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
     parser.add_argument("--title", default=None)
     args = parser.parse_args(argv)
-    print(plot_training_curve(args.run_dir, args.out, args.title))
+    if len(args.run_dirs) == 1:
+        print(plot_training_curve(args.run_dirs[0], args.out, args.title))
+    else:
+        print(plot_training_curves(args.run_dirs, args.out, args.title))
 
 
 if __name__ == "__main__":
