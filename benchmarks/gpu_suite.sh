@@ -24,7 +24,7 @@
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
-# REPRO_PARALLEL=1 trains a repro's TASKS at once.
+# REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
@@ -156,6 +156,27 @@ share() {  # SHARE_K trainings at once on the one GPU (each 4096 envs, captured 
     done
     wait
   done
+  python - "$S/results.jsonl" > "$S/share_gain.txt" <<'PY'
+import json, sys
+rates = {}
+for line in open(sys.argv[1]):
+    row = json.loads(line)
+    if row["step"].startswith("share_") and row["rc"] == 0 and row["result"]:
+        k = int(row["step"].split("_")[1])
+        rates.setdefault(k, []).append(row["result"]["env_steps_per_s"])
+solo = rates.get(1, [0.0])[0]
+gains = {k: sum(v) / solo for k, v in rates.items() if solo > 0 and len(v) == k}
+print(max(gains.get(2, 0.0), gains.get(3, 0.0)))
+PY
+  echo "$(date +%T) sharing the GPU: $(cat "$S/share_gain.txt") x one run's env steps (best of 2 and 3 at once)" >> "$S/progress.txt"
+}
+
+parallel_repro() {  # REPRO_PARALLEL: 1 or 0, or auto: at once when PLAN=share ran earlier and gained 15 % or more
+  case "${REPRO_PARALLEL:-0}" in
+    1) return 0 ;;
+    auto) awk '{ exit !($1 >= 1.15) }' "$S/share_gain.txt" 2>/dev/null ;;
+    *) return 1 ;;
+  esac
 }
 
 soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 envs, alone on the GPU (SOAK_MIN caps it)
@@ -164,7 +185,7 @@ soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 env
 }
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
-  # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU (PLAN=share measures what that gains), else in turn
+  # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU, auto does when an earlier PLAN=share gained >= 15 %
   local task latest resume total left graph_flag
   graph_flag=$(graph_override) || return 2
   total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
@@ -185,7 +206,7 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
       train.max_iterations="$left" "$graph_flag" "${resume[@]}" &
-    [ "${REPRO_PARALLEL:-0}" = 1 ] || wait
+    parallel_repro || wait
   done
   wait
 }
