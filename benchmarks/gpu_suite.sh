@@ -22,6 +22,7 @@
 # policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
+# A task that a repro earlier in the plan trained but did not finish is not evaluated (EVAL_UNFINISHED=1 evaluates it).
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -188,7 +189,7 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU, auto does when an earlier PLAN=share gained >= 15 %
   local task latest resume total left graph_flag
   graph_flag=$(graph_override) || return 2
-  total=$(python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)")
+  total=$(schedule_total)
   for task in $TASKS; do
     resume=() left=$total
     latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
@@ -211,9 +212,18 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   wait
 }
 
+schedule_total() {  # the iterations of schedule=short
+  python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)"
+}
+
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
-  local task policy scenario name
+  local task policy scenario name last
+  last=$(($(schedule_total) - 1))
   for task in $TASKS; do
+    if [ -d "$S/logs/$task/$RUN" ] && [ ! -f "$S/logs/$task/$RUN/model_$last.pt" ] && [ "${EVAL_UNFINISHED:-0}" != 1 ]; then
+      echo "$(date +%T) $task/$RUN: trained in this plan but not to iteration $last; not evaluated (EVAL_UNFINISHED=1 does)" >> "$S/progress.txt"
+      continue
+    fi
     policy="$S/logs/$task/$RUN/exported/policy.pt"  # trained by a repro earlier in this plan, else the repository's
     [ -f "$policy" ] || policy="runs/$task/$RUN/exported/policy.pt"
     [ -f "$policy" ] || policy="policies/$task/policy.pt"  # a finished run's export, shipped (policies/README.md)
