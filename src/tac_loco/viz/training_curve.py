@@ -30,6 +30,7 @@ import matplotlib
 matplotlib.use("Agg")  # headless: the figure is only written to a file
 import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from tac_loco.utils.atomic import atomic_path
@@ -89,6 +90,17 @@ def _draw(axis: Axes, tag: str, values: dict[int, float], **style: Any) -> None:
                   transform=axis.transAxes, color="0.4")
 
 
+def _save(figure: Figure, title: str, out: Path) -> Path:
+    """Title, lay out and write ``figure`` as a PNG at ``out`` (atomically: a reader never sees half a file)."""
+    figure.suptitle(title)
+    figure.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as temporary:
+        figure.savefig(temporary, dpi=120, format="png")
+    plt.close(figure)
+    return out
+
+
 def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> Path:
     """Draw the run's success rate (with the held rate where the run logs it), or its velocity tracking errors
     where it logs neither, over the mean grasp force (where logged) and the mean reward; returns ``out``."""
@@ -124,13 +136,7 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
         for start in segment_starts:
             axis.axvline(start, color="0.6", linestyle=":", linewidth=1.0)
         axis.grid(alpha=0.3)
-    figure.suptitle(title or f"{run_dir.parent.name}/{run_dir.name}")
-    figure.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(out) as temporary:
-        figure.savefig(temporary, dpi=120, format="png")
-    plt.close(figure)
-    return out
+    return _save(figure, title or f"{run_dir.parent.name}/{run_dir.name}", out)
 
 
 COMPARED_PANELS = (
@@ -166,13 +172,7 @@ def plot_training_curves(run_dirs: list[Path], out: Path, title: str | None = No
         axis.grid(alpha=0.3)
     axes[0].legend(fontsize="small", loc="lower right")
     axes[-1].set_xlabel("learning iteration")
-    figure.suptitle(title or "training curves")
-    figure.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(out) as temporary:
-        figure.savefig(temporary, dpi=120, format="png")
-    plt.close(figure)
-    return out
+    return _save(figure, title or "training curves", out)
 
 
 def main(argv: list[str] | None = None) -> None:
