@@ -316,18 +316,38 @@ def test_gpu_suite_does_not_restart_a_run_whose_checkpoint_left_the_tree(tmp_pat
     assert not (session / "results.jsonl").exists() or "train_no_task" not in (session / "results.jsonl").read_text()
 
 
-def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_path):
+def _evaluate_a_plan_export(tmp_path, final_checkpoint: bool, extra_env: dict[str, str] | None = None) -> Path:
+    """Run PLAN=eval over a fake export that a repro of the same plan left in $S/logs (with its final checkpoint
+    of the short schedule, or without: a run in progress); returns the session folder."""
     session = tmp_path / "session"
     exported = session / "logs" / "no_task" / "r0" / "exported"
     exported.mkdir(parents=True)
     (exported / "policy.pt").write_bytes(b"")
+    if final_checkpoint:
+        (exported.parent / "model_1999.pt").write_bytes(b"")
     env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "TASKS": "no_task",
-           "RUN": "r0", "SCENARIOS": "", "EVAL_MIN": "0.5", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+           "RUN": "r0", "SCENARIOS": "", "EVAL_MIN": "0.5", "WARP_CACHE_PATH": str(tmp_path / "warp"),
+           **(extra_env or {})}
     subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
                    capture_output=True, text=True, timeout=120)
-    progress = (session / "progress.txt").read_text()
-    assert f"no_task/r0: evaluating {exported / 'policy.pt'}" in progress
+    return session
+
+
+def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_path):
+    session = _evaluate_a_plan_export(tmp_path, final_checkpoint=True)
+    exported = session / "logs" / "no_task" / "r0" / "exported"
+    assert f"no_task/r0: evaluating {exported / 'policy.pt'}" in (session / "progress.txt").read_text()
     assert '"step": "eval_no_task_base"' in (session / "results.jsonl").read_text()
+
+
+@pytest.mark.parametrize("eval_unfinished", [False, True])
+def test_gpu_suite_evaluates_a_run_in_progress_only_when_asked(tmp_path, eval_unfinished: bool):
+    extra = {"EVAL_UNFINISHED": "1"} if eval_unfinished else {}
+    session = _evaluate_a_plan_export(tmp_path, final_checkpoint=False, extra_env=extra)
+    progress = (session / "progress.txt").read_text()
+    skipped = "no_task/r0: trained in this plan but not to iteration 1999; not evaluated (EVAL_UNFINISHED=1 does)"
+    assert (skipped in progress) is not eval_unfinished
+    assert ("no_task/r0: evaluating" in progress) is eval_unfinished
 
 
 def test_gpu_suite_restores_the_kernel_cache_from_the_parts_folder_kc_parts_names(tmp_path):
