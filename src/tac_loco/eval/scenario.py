@@ -16,6 +16,7 @@ import torch
 
 from tac_loco.managers import EventTermCfg
 from tac_loco.run_checks import RunConfigError
+from tac_loco.tasks.tac_loco.env_cfg import GRIPPER_ACTION_TERM
 
 if TYPE_CHECKING:
     from tac_loco.envs import ManagerBasedRlEnv, ManagerBasedRlEnvCfg
@@ -30,7 +31,6 @@ PUSH_DURATION_S = (0.2, 1.0)
 """How long each extra push lasts (our choice: the paper's pushes are by hand, of unstated duration)."""
 PUSH_GAP_S = (0.5, 1.5)
 """Quiet time before each push (our choice), so an 8 s trajectory sees about five pushes."""
-GRIPPER_ACTION_TERM = "gripper"
 MAX_GRIPPER_OFFSET = 2.0
 """The gripper action is clipped to [-1, 1], so an offset beyond 2 changes nothing more."""
 

@@ -4,7 +4,13 @@ import functools
 from typing import Any
 
 from tac_loco.envs import ManagerBasedRlEnvCfg, register_task
-from tac_loco.tasks.tac_loco.env_cfg import TASK_IDS, TacLocoTaskCfg, tac_loco_env_cfg, variant_cfg
+from tac_loco.tasks.tac_loco.env_cfg import (
+    GRIPPER_ACTION_TERM,
+    TASK_IDS,
+    TacLocoTaskCfg,
+    tac_loco_env_cfg,
+    variant_cfg,
+)
 
 
 def _factory(variant: str):
@@ -16,7 +22,8 @@ def tac_loco_rl_cfg(env_cfg: ManagerBasedRlEnvCfg, **run: Any) -> dict[str, Any]
     group, a gripper output when it has a gripper action term; ``run`` holds the runner settings."""
     from tac_loco.rl import tac_loco_train_cfg  # lazily: registering ids must not import the learner
 
-    return tac_loco_train_cfg(tactile="tactile" in env_cfg.observations, gripper="gripper" in env_cfg.actions, **run)
+    tactile, gripper = "tactile" in env_cfg.observations, GRIPPER_ACTION_TERM in env_cfg.actions
+    return tac_loco_train_cfg(tactile=tactile, gripper=gripper, **run)
 
 
 for _variant, _task_id in TASK_IDS.items():

@@ -34,6 +34,9 @@ TASK_IDS = {
     "no_slip_retention": "TacLoco-Go2-WX250s-NoSlipRetention-v0",
     "fixed_gripper": "TacLoco-Go2-WX250s-FixedGripper-v0",
 }
+GRIPPER_ACTION_TERM = "gripper"
+"""The gripper's action term: absent in ``fixed_gripper``; the PPO config and the evaluation's gripper offset find it by
+this name."""
 GRIPPER_ACTION_SCALE = 0.006
 """Gripper target per unit action (m of the left finger's half gap), actions clipped to [-1, 1]. The default target
 squeezes 4 mm past the object's surface (``SceneCfg.initial_gripper_squeeze``), so the targets span 10 mm of squeeze
@@ -103,7 +106,9 @@ def tac_loco_env_cfg(task: TacLocoTaskCfg | None = None) -> ManagerBasedRlEnvCfg
         "arm": ActionTermCfg(joint_names=ARM_JOINTS, scale=0.25),
     }
     if task.gripper_action:
-        actions["gripper"] = ActionTermCfg(joint_names=(GRIPPER_JOINT,), scale=GRIPPER_ACTION_SCALE, clip=(-1.0, 1.0))
+        actions[GRIPPER_ACTION_TERM] = ActionTermCfg(
+            joint_names=(GRIPPER_JOINT,), scale=GRIPPER_ACTION_SCALE, clip=(-1.0, 1.0)
+        )
     return ManagerBasedRlEnvCfg(
         scene=scene,
         episode_length_s=task.episode_length_s,
@@ -130,7 +135,7 @@ def tac_loco_env_cfg(task: TacLocoTaskCfg | None = None) -> ManagerBasedRlEnvCfg
             task.rewards,
             force_moderation=task.force_moderation,
             slip_and_retention=task.slip_and_retention,
-            manip_action_terms=("arm", "gripper") if task.gripper_action else ("arm",),
+            manip_action_terms=("arm", GRIPPER_ACTION_TERM) if task.gripper_action else ("arm",),
         ),
         terminations={
             "trajectory_complete": TerminationTermCfg(func=terminations.trajectory_complete, time_out=True),
