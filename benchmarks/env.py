@@ -16,6 +16,10 @@ of those ops (the innermost frame of each), the map of where fusing kernels woul
 With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
 (``tac_loco.utils.cuda_graph``: managers and physics in one graph) and replayed, after the eager loops, in the same
 process; ``graph_physics_share`` is its time's share that physics alone takes.
+With ``--compile-managers``, ``compiled_env_steps_per_s`` times the env step again after ``torch.compile`` of the
+termination, reward and observation managers (``tac_loco.envs.compiled_managers``), in the same process after the
+eager loops (``compile_s``: the warm-up that compiles them; ``compiled_physics_share`` as above); a replayed graph,
+timed last, then captures the compiled step.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from torch.utils._python_dispatch import TorchDispatchMode
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
+from tac_loco.envs.compiled_managers import compile_managers
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.tasks import STAND_TASK_ID
 from tac_loco.utils.cuda_graph import CapturedGraph
@@ -131,6 +136,8 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--warmup", type=int, default=20, help="untimed steps first (graph capture, allocator)")
     parser.add_argument("--task", default=STAND_TASK_ID)
     parser.add_argument("--cuda-graph", action="store_true", help="also time the env step replayed as a CUDA graph")
+    parser.add_argument("--compile-managers", action="store_true",
+                        help="also time the env step with its pure-torch managers compiled (torch.compile)")
     parser.add_argument("--op-census", type=int, default=0, metavar="TOP",
                         help="also list the TOP tac_loco functions that dispatch the most of the step's torch ops")
     args = parser.parse_args(argv)
@@ -151,6 +158,10 @@ def main(argv: list[str] | None = None) -> dict:
         physics_s = _timed(env.sim.step, args.steps, args.device)
         syncs = _host_syncs(lambda: env.step(actions), args.device)
         ops = _torch_ops_per_step(env, actions, attribute=args.op_census > 0)
+        if args.compile_managers:
+            compile_managers(env)
+            compile_s = _timed(lambda: env.step(actions), args.warmup, args.device)
+            compiled_s = _timed(lambda: env.step(actions), args.steps, args.device)
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             graphed = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
             _timed(graphed, args.warmup, args.device)
@@ -171,6 +182,10 @@ def main(argv: list[str] | None = None) -> dict:
     }
     if args.op_census:
         result["torch_ops_by_function"] = dict(ops.by_function.most_common(args.op_census))
+    if args.compile_managers:
+        result["compile_s"] = round(compile_s, 2)
+        result["compiled_env_steps_per_s"] = round(args.steps * args.num_envs / compiled_s)
+        result["compiled_physics_share"] = round(physics_s / compiled_s, 4)
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

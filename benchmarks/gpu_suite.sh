@@ -26,6 +26,8 @@
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
+# PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
+# compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
@@ -123,6 +125,20 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
     --warmup 2 --device cuda:0 --cuda-graph
   if [ "$tests_rc" = 0 ] && [ "$train_rc" = 0 ]; then touch "$S/graph.ok"; fi
   echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
+}
+
+compiled() {  # env.compile_managers: its tests, the env step eager / compiled / compiled and replayed in one
+  # process, and graphed training without and with it (two processes, the same machine)
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  step compile_tests 420 python -m pytest -q -x tests/test_compiled_managers.py
+  step compile_env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
+    --compile-managers --cuda-graph
+  step compile_base_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 \
+    --device cuda:0 --cuda-graph
+  step compile_train_4096 420 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
+    --cuda-graph --compile-managers
+  step compile_train_16384 420 python benchmarks/train.py --num-envs 16384 --iterations 3 --warmup 2 \
+    --device cuda:0 --cuda-graph --compile-managers
 }
 
 graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when this plan's graph steps passed
@@ -375,7 +391,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph repro eval soak share"
+PLANS="plan bench graph compile repro eval soak share"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -396,6 +412,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       plan) bench; short_runs ;;
       bench) bench ;;
       graph) graph ;;
+      compile) compiled ;;
       repro) repro ;;
       eval) evaluations ;;
       soak) soak ;;

@@ -15,6 +15,8 @@ log directory here, so the logger's per-step bookkeeping (a handful of small dev
 ``--cuda-graph`` replays each rollout (policy, env steps, storage) as one captured CUDA graph after the first, eager
 one (``train.cuda_graph``); the warm-up iterations include that capture. ``--tf32`` runs the policy and the PPO
 update with TF32 matmuls (``train.tf32``: about 1e-3 relative error per matmul, off by default).
+``--compile-managers`` builds the env with ``env.compile_managers`` (``tac_loco.envs.compiled_managers``); the
+warm-up iterations include the compile.
 """
 
 from __future__ import annotations
@@ -23,10 +25,12 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 
 import torch
 import torch.distributed
 
+from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
 
@@ -40,6 +44,8 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--device", default="auto", help="cpu, cuda:N, or auto; under torchrun, cuda means cuda:<rank>")
     parser.add_argument("--cuda-graph", action="store_true", help="replay each rollout as one CUDA graph (CUDA only)")
     parser.add_argument("--tf32", action="store_true", help="TF32 matmuls and convolutions on CUDA (train.tf32)")
+    parser.add_argument("--compile-managers", action="store_true",
+                        help="torch.compile the pure-torch managers (env.compile_managers)")
     args = parser.parse_args(argv)
     if args.cuda_graph and args.warmup < 2:
         parser.error(f"--cuda-graph needs --warmup >= 2 (an eager rollout, then the capture), got {args.warmup}")
@@ -51,7 +57,7 @@ def main(argv: list[str] | None = None) -> dict:
 
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
-        env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank)
+        env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank, cfg_transform=_compiled(args))
         train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard", cuda_graph=args.cuda_graph, tf32=args.tf32)
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
@@ -73,6 +79,7 @@ def main(argv: list[str] | None = None) -> dict:
         "iterations": args.iterations,
         "cuda_graph": args.cuda_graph,
         "tf32": args.tf32,
+        "compile_managers": args.compile_managers,
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),
@@ -87,6 +94,13 @@ def main(argv: list[str] | None = None) -> dict:
         print(json.dumps(result), flush=True)
         print(f"train benchmark: {result['env_steps_per_s']} env-steps/s", file=sys.stderr)
     return result
+
+
+def _compiled(args: argparse.Namespace) -> Callable[[ManagerBasedRlEnvCfg], None] | None:
+    """The env config edit of ``--compile-managers``, or None."""
+    if not args.compile_managers:
+        return None
+    return lambda cfg: setattr(cfg, "compile_managers", True)
 
 
 def _synchronize(device: str, distributed: bool) -> None:

@@ -46,6 +46,7 @@ class FakeData:
     root_vel: torch.Tensor
     body_pose: torch.Tensor
     body_vel: torch.Tensor
+    body_com: torch.Tensor
     object_pose: torch.Tensor
     object_vel: torch.Tensor
     pad_contact_force: torch.Tensor
@@ -79,7 +80,8 @@ class FakeSimulation:
         self.data = FakeData(
             joint_pos=zeros(j), joint_vel=zeros(j), joint_torque=zeros(j), joint_target=zeros(j),
             root_pose=zeros(7), root_vel=zeros(6), body_pose=zeros(b, 7), body_vel=zeros(b, 6),
-            object_pose=zeros(7), object_vel=zeros(6), pad_contact_force=zeros(2, 3), foot_contact_force=zeros(4, 3),
+            body_com=zeros(b, 3), object_pose=zeros(7), object_vel=zeros(6), pad_contact_force=zeros(2, 3),
+            foot_contact_force=zeros(4, 3),
         )
         self.sensors = {"contact_forces": FakeContactSensor(self.data)}
         self.step_count = 0

@@ -30,6 +30,7 @@ class FakeTacLocoSimulation(FakeSimulation):
             body_mass=wp.array(BODY_MASS * num_envs, dtype=float, device="cpu"),
             body_com=wp.zeros(num_envs * len(BODY_MASS), dtype=wp.vec3, device="cpu"),
         )
+        self.data.body_com = wp.to_torch(self.model.body_com).view(num_envs, -1, 3)  # a view, as the simulation's
         self.site_poses = torch.zeros(num_envs, 2, 7)
         self.site_poses[..., 6] = 1.0
         self.tactile_forces = torch.rand(num_envs, 768)

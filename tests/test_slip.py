@@ -9,7 +9,6 @@ from types import SimpleNamespace
 
 import pytest
 import torch
-import warp as wp
 from tac_loco_fakes import make_tac_loco_env
 
 from tac_loco.robots.entities import go2_wx250s_scene_cfg
@@ -31,7 +30,7 @@ def rigid_grasp(env, omega: list[float], drag: list[float]) -> None:
     the pad from the EE frame moves with it plus ``drag`` (m/s, EE frame)."""
     sim, data = env.sim, env.sim.data
     ee = sim.ee_body
-    wp.to_torch(sim.model.body_com).view(env.num_envs, -1, 3)[:, ee] = torch.tensor(EE_COM)
+    data.body_com[:, ee] = torch.tensor(EE_COM)
     quat = torch.tensor(PITCHED).expand(env.num_envs, 4)
     data.body_pose[:, ee] = torch.cat((torch.tensor([[0.4, 0.0, 0.3]]).expand(env.num_envs, 3), quat), dim=1)
     origin, w = torch.tensor([0.2, 0.0, 0.0]), torch.tensor(omega).expand(env.num_envs, 3)
@@ -76,7 +75,7 @@ def step(env: SimpleNamespace) -> None:
 
 def test_simulated_grasp_under_a_swinging_wrist_reads_no_slip(sim):
     env = SimpleNamespace(sim=sim, num_envs=1, state_cache={})
-    assert wp.to_torch(sim.model.body_com).view(1, -1, 3)[0, sim.object_body].abs().max() == 0.0  # frame = COM
+    assert sim.data.body_com[0, sim.object_body].abs().max() == 0.0  # the object's frame is its COM
     wrist = ACTUATED_JOINTS.index("wrist_angle")
     sim.reset_envs(torch.arange(1))
     rest = float(sim.data.joint_target[0, wrist])

@@ -174,8 +174,9 @@ def _timed_terms(env):
 
 
 def _step_contacts(env, contact: list[bool]) -> None:
-    """One control step with the given feet (FL, FR, RL, RR) in contact."""
-    env.common_step_counter += 1
+    """One control step with the given feet (FL, FR, RL, RR) in contact: a new simulation state, as the env's
+    step starts it by emptying its state cache."""
+    env.state_cache.clear()
     env.sim.data.foot_contact_force[:] = 0.0
     env.sim.data.foot_contact_force[:, :, 2] = 40.0 * torch.tensor(contact, dtype=torch.float32)
 

@@ -11,6 +11,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from tac_loco.envs.compiled_managers import compile_managers
 from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 from tac_loco.managers import (
     ActionManager,
@@ -109,6 +110,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.single_action_space = self.action_manager.single_action_space
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
 
+        if cfg.compile_managers:
+            compile_managers(self)
         self.event_manager.apply_startup()
         self.obs_buf: TensorDict
         self.reset()

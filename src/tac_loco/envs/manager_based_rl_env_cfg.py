@@ -34,3 +34,7 @@ class ManagerBasedRlEnvCfg:
     curriculum: dict[str, CurriculumTermCfg] = field(default_factory=dict)
     seed: int | None = None
     """Seeds torch's global generator, which every term samples from."""
+    compile_managers: bool = False
+    """``torch.compile`` the termination, reward and observation managers (``tac_loco.envs.compiled_managers``):
+    fewer, fused kernels per step; the same results to float rounding. Off by default: compiling costs seconds to
+    minutes at the first step and needs a C++ compiler (CPU) or Triton (CUDA)."""

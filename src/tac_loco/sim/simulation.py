@@ -52,6 +52,8 @@ class SimData:
     body_pose: torch.Tensor
     """(N, B, 7) every body of one world (``Simulation.body_names``: the robot's, then the object's)."""
     body_vel: torch.Tensor
+    body_com: torch.Tensor
+    """(N, B, 3) each body's centre of mass in its own frame (m), the point ``body_vel``'s linear part is of."""
     object_pose: torch.Tensor | None
     """(N, 7) the grasped object, or None in a scene without one; so are ``object_vel`` and ``object_wrench``."""
     object_vel: torch.Tensor | None
@@ -247,6 +249,7 @@ class Simulation:
             root_vel=body_qd[:, self.trunk_body],
             body_pose=body_q,
             body_vel=body_qd,
+            body_com=wp.to_torch(self.model.body_com).view(n, self.bodies_per_env, 3),
             object_pose=body_q[:, self.object_body] if has_object else None,
             object_vel=body_qd[:, self.object_body] if has_object else None,
             object_wrench=wp.to_torch(self._object_wrench) if has_object else None,

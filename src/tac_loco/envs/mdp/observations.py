@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from typing import TYPE_CHECKING
 
 import torch
@@ -82,7 +81,12 @@ def foot_contact(
     return (contact_forces(env, sensor, group).norm(dim=-1) > threshold).float()
 
 
-@functools.cache
+_DOWN: dict[str, torch.Tensor] = {}
+
+
 def _down(device: str) -> torch.Tensor:
-    """Built once per device: a host-to-device copy every step would stall the GPU queue."""
-    return torch.tensor([0.0, 0.0, -1.0], device=device)
+    """Built once per device: a host-to-device copy every step would stall the GPU queue. (A plain dict rather
+    than ``functools.cache``, which ``torch.compile`` traces through with a warning.)"""
+    if device not in _DOWN:
+        _DOWN[device] = torch.tensor([0.0, 0.0, -1.0], device=device)
+    return _DOWN[device]

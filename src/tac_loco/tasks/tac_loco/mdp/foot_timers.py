@@ -1,8 +1,10 @@
 """Per-foot air and contact timers, shared by the feet air-time and feet gait rewards.
 
 Both rewards read the same timers, and the timers must advance exactly once per env step whichever term asks first,
-so one ``FootTimers`` per (env, contact threshold) is kept here and advanced lazily: ``update()`` is a no-op once the
-env's ``common_step_counter`` has been seen (the reward manager calls its terms every step, so none is missed).
+so one ``FootTimers`` per (env, contact threshold) is kept here and advanced lazily: ``update()`` is a no-op while
+``env.state_cache`` holds this step's touchdown mask (the env empties it after each physics step, and the reward
+manager calls its terms every step, so none is missed). Keying on the cache rather than on the env's Python step
+counter keeps ``torch.compile`` from specialising the reward graph on the counter's value and recompiling every step.
 Feet are in ``FOOT_GEOMS`` order (FL, FR, RL, RR).
 """
 
@@ -39,7 +41,7 @@ class FootTimers:
         self.contact_time = torch.zeros(shape, device=env.device)
         self.last_air_time = torch.zeros(shape, device=env.device)
         self.touchdown = torch.zeros(shape, dtype=torch.bool, device=env.device)
-        self._updated_at = env.common_step_counter
+        self._cache_key = f"{__name__}.FootTimers.touchdown/{threshold}"
 
     @staticmethod
     def of(env: ManagerBasedRlEnv, threshold: float) -> FootTimers:
@@ -50,16 +52,16 @@ class FootTimers:
         return per_threshold[threshold]
 
     def update(self) -> None:
-        """Advance by one control step from the current foot forces, at most once per env step."""
-        if self.env.common_step_counter == self._updated_at:
+        """Advance by one control step from the current foot forces, at most once per simulation state."""
+        if self._cache_key in self.env.state_cache:
             return
-        self._updated_at = self.env.common_step_counter
         dt = self.env.step_dt
         contact = contact_forces(self.env, group="feet").norm(dim=-1) > self.threshold
         self.touchdown = contact & (self.air_time > 0.0)
         self.last_air_time = torch.where(self.touchdown, self.air_time + dt, self.last_air_time)
         self.air_time = torch.where(contact, 0.0, self.air_time + dt)
         self.contact_time = torch.where(contact, self.contact_time + dt, 0.0)
+        self.env.state_cache[self._cache_key] = self.touchdown
 
     def reset(self, env_mask: torch.Tensor) -> None:
         """A new episode starts with no swing or stance history (the first step then starts the clocks) in the envs

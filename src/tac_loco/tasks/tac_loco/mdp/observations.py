@@ -45,10 +45,9 @@ def ee_orientation_b(env: ManagerBasedRlEnv) -> torch.Tensor:
 @state_cached
 def ee_com_position(env: ManagerBasedRlEnv) -> torch.Tensor:
     """(N, 3) world position of the EE body's centre of mass, the point ``body_vel`` gives the velocity of."""
-    sim = env.sim
-    com_local = wp.to_torch(sim.model.body_com).view(sim.num_envs, -1, 3)[:, sim.ee_body]
-    pose = sim.data.body_pose[:, sim.ee_body]
-    return pose[:, :3] + quat_apply(pose[:, 3:7], com_local)
+    data, body = env.sim.data, env.sim.ee_body
+    pose = data.body_pose[:, body]
+    return pose[:, :3] + quat_apply(pose[:, 3:7], data.body_com[:, body])
 
 
 def gripper_point_velocity(env: ManagerBasedRlEnv, point: torch.Tensor) -> torch.Tensor:
