@@ -127,12 +127,12 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
 }
 
-compiled() {  # env.compile_managers: its tests, the env step eager / compiled / compiled and replayed in one
-  # process, and graphed training without and with it (two processes, the same machine)
+compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process (first:
+  # the figure a short lease must bring), its tests, then graphed training without and with it (two processes)
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
-  step compile_tests 420 python -m pytest -q -x tests/test_compiled_managers.py
   step compile_env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
     --compile-managers --cuda-graph
+  step compile_tests 420 python -m pytest -q -x tests/test_compiled_managers.py
   step compile_base_train_4096 200 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 \
     --device cuda:0 --cuda-graph
   step compile_train_4096 420 python benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0 \
