@@ -13,7 +13,8 @@ reorder a reduction): ``tests/test_compiled_managers.py``.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import torch
 import torch._inductor.config
@@ -35,4 +36,20 @@ def compile_managers(env: ManagerBasedRlEnv) -> None:
     torch._inductor.config.fallback_random = True
     for name in COMPILED_MANAGERS:
         manager = getattr(env, name)
-        manager.compute = torch.compile(manager.compute, dynamic=False)
+        manager.compute = _from_empty_state_cache(env, torch.compile(manager.compute, dynamic=False))
+
+
+def _from_empty_state_cache(env: ManagerBasedRlEnv, compute: Callable[..., Any]) -> Callable[..., Any]:
+    """``compute`` called with ``env.state_cache`` emptied first.
+
+    Dynamo guards on which keys the cache holds when a compiled graph is entered, and that depends on what ran
+    before in the step (a reset or an interval event empties it, the host-checked CPU path skips idle resets), so
+    each combination would compile a graph of its own. Entered with an empty cache, every call takes one graph; the
+    few values that an earlier manager had cached are recomputed inside it, fused with the rest.
+    """
+
+    def from_empty_cache(*args: Any, **kwargs: Any) -> Any:
+        env.state_cache.clear()
+        return compute(*args, **kwargs)
+
+    return from_empty_cache
