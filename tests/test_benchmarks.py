@@ -35,6 +35,8 @@ def load(name: str):
          {"env_steps_per_s", "physics_steps_per_s", "build_s", "first_step_s", "device", "num_envs"}),
         ("env", ["--num-envs", "2", "--steps", "3", "--warmup", "1", "--device", "cpu"],
          {"env_steps_per_s", "physics_env_steps_per_s", "manager_ms_per_step", "host_syncs", "torch_ops_per_step"}),
+        ("env", ["--num-envs", "2", "--steps", "2", "--warmup", "2", "--device", "cpu", "--compile-managers"],
+         {"compile_s", "compiled_env_steps_per_s", "compiled_physics_share"}),
         ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
          {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs", "gpu_memory_gb", "gpu_used_gb"}),
     ],
