@@ -48,8 +48,8 @@ def test_a_compiled_env_steps_like_the_eager_one_and_compiles_once(device):
         assert torch.equal(rng_c, rng_e), f"step {step}: the compiled env drew other random numbers"
         assert torch.equal(dones_c, dones_e), f"step {step}"
         torch.testing.assert_close(reward_c, reward_e, rtol=1e-5, atol=1e-6, msg=f"step {step}: reward")
-        for group in obs_e.keys():
-            torch.testing.assert_close(obs_c[group], obs_e[group], rtol=1e-5, atol=1e-5, msg=f"step {step}: {group}")
+        for group, expected in obs_e.items():
+            torch.testing.assert_close(obs_c[group], expected, rtol=1e-5, atol=1e-5, msg=f"step {step}: {group}")
         rng = rng_e
         if step == 2:  # the first steps fill lazily built lookups (joint columns), which may recompile once
             graphs_after_warmup = torch._dynamo.utils.counters["stats"]["unique_graphs"]
