@@ -24,6 +24,10 @@ if TYPE_CHECKING:
 
 COMPILED_MANAGERS = ("termination_manager", "reward_manager", "observation_manager")
 """The env attributes whose ``compute`` is compiled, in step order."""
+ENTERED_WITH_EMPTY_CACHE = ("observation_manager",)
+"""Those whose entry state of ``env.state_cache`` varies from step to step (``_from_empty_state_cache``). The
+terminations always follow the physics step's emptying of it and the rewards the terminations, so each of them
+meets the same cache keys at every step and keeps reusing what the one before cached."""
 
 
 def compile_managers(env: ManagerBasedRlEnv) -> None:
@@ -36,16 +40,18 @@ def compile_managers(env: ManagerBasedRlEnv) -> None:
     torch._inductor.config.fallback_random = True
     for name in COMPILED_MANAGERS:
         manager = getattr(env, name)
-        manager.compute = _from_empty_state_cache(env, torch.compile(manager.compute, dynamic=False))
+        compiled = torch.compile(manager.compute, dynamic=False)
+        manager.compute = _from_empty_state_cache(env, compiled) if name in ENTERED_WITH_EMPTY_CACHE else compiled
 
 
 def _from_empty_state_cache(env: ManagerBasedRlEnv, compute: Callable[..., Any]) -> Callable[..., Any]:
     """``compute`` called with ``env.state_cache`` emptied first.
 
-    Dynamo guards on which keys the cache holds when a compiled graph is entered, and that depends on what ran
-    before in the step (a reset or an interval event empties it, the host-checked CPU path skips idle resets), so
-    each combination would compile a graph of its own. Entered with an empty cache, every call takes one graph; the
-    few values that an earlier manager had cached are recomputed inside it, fused with the rest.
+    Dynamo guards on which keys the cache holds when a compiled graph is entered. Before the observations that
+    depends on what ran in the step (a reset or an interval event empties it; the host-checked CPU path skips idle
+    resets and events not due), so each combination would compile a graph of its own. Entered with an empty cache,
+    every call takes one graph; the few values the commands had cached are recomputed inside it, fused with the
+    rest.
     """
 
     def from_empty_cache(*args: Any, **kwargs: Any) -> Any:
