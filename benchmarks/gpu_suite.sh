@@ -26,8 +26,10 @@
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
-# PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
-# compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
+# PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): the env step's kernel profile eager,
+# compiled and replayed beside the physics alone's (physics_profile.py: where the compiled step loses its time), its
+# tests, benchmarks/env.py eager, compiled and compiled-and-replayed in one process, graphed training at 4096 envs
+# without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
@@ -127,9 +129,15 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
 }
 
-compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process (first:
-  # the figure a short lease must bring), its tests, then graphed training without and with it (two processes)
+compiled() {  # env.compile_managers: first the kernel profiles that say why the compiled step was slower on an H200
+  # (2026-12-22), then the env step eager / compiled / compiled and replayed in one process, its tests, then graphed
+  # training without and with it (two processes)
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  local profile="python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20"
+  step profile_env_eager 300 $profile --env
+  step profile_env_compiled 420 $profile --env --compile-managers
+  step profile_env_graph 300 $profile --env --cuda-graph
+  step profile_physics 300 $profile
   step compile_env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
     --compile-managers --cuda-graph
   step compile_tests 420 python -m pytest -q -x tests/test_compiled_managers.py

@@ -2,6 +2,7 @@
 
     python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
+        [--compile-managers]
     python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
 
 The tactile task's scene (Go2 + WidowX 250s + object, 100 Hz taxel update) is built, its control step captured as
@@ -14,6 +15,8 @@ without graph tracing), the step is run eagerly once under Warp's activity timer
 ``step_ms`` tells whether the GPU is busy all step (the managers' cost is their kernels' run time) or waits for the
 host (their launches); ``warp_kernel_ms_per_step`` and ``torch_kernel_ms_per_step`` split the kernel time into the
 simulation's Warp kernels (named with Warp's module hash) and the managers' and policy-side torch kernels.
+``--compile-managers`` profiles the env step with ``env.compile_managers`` (TorchInductor's kernels for the
+termination, reward and observation managers; compiled in the warm-up steps), to tell where their time goes.
 
 ``--rollout`` profiles what training collects: the runner's captured rollout of ``--task`` (``train.cuda_graph``:
 each env step with the actor's and critics' forward passes and the rollout storage), replayed ``--steps`` times;
@@ -103,6 +106,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--task", default="TacLoco-Go2-WX250s-Tactile-v0")
     parser.add_argument("--cuda-graph", action="store_true", help="with --env: replay the env step as one graph")
     parser.add_argument("--rollout", action="store_true", help="profile the training rollout of --task (captured)")
+    parser.add_argument(
+        "--compile-managers", action="store_true", help="with --env: the env step with env.compile_managers"
+    )
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
@@ -110,6 +116,8 @@ def main(argv: list[str] | None = None) -> dict:
         parser.error("--cuda-graph profiles the env step: pass --env too (the physics alone is always a graph)")
     if args.rollout and (args.env or args.cuda_graph):
         parser.error("--rollout profiles the captured training rollout: pass it without --env and --cuda-graph")
+    if args.compile_managers and not args.env:
+        parser.error("--compile-managers profiles the env step: pass --env too")
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
@@ -135,6 +143,7 @@ def main(argv: list[str] | None = None) -> dict:
         "num_envs": args.num_envs,
         "task": args.task if args.env or args.rollout else None,
         "cuda_graph": args.cuda_graph or args.rollout,
+        "compile_managers": args.compile_managers,
         "env_steps_per_replay": env_steps_per_call,
         "source": source,
         "step_ms": round(step_ms, 3),
@@ -160,11 +169,14 @@ def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], 
 
 def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
     """(simulation, the env step of ``args.task`` with fixed random actions, eager or replayed after 3 eager
-    warm-up steps, what the profile runs, env steps per call)."""
+    warm-up steps, its managers compiled or not, what the profile runs, env steps per call)."""
+    from tac_loco.envs.compiled_managers import compile_managers
     from tac_loco.launch import make_task_env
     from tac_loco.utils.cuda_graph import CapturedGraph
 
     env = make_task_env(args.task, args.num_envs, args.device, seed=0)
+    if args.compile_managers:
+        compile_managers(env)
     actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=args.device)
     if not args.cuda_graph:
         return env.sim, lambda: env.step(actions), "eager env steps", 1

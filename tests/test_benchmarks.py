@@ -48,6 +48,21 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     assert keys <= set(result) and result["env_steps_per_s"] > 0
 
 
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--device", "cpu", "--env"], "--device must be a CUDA device"),
+        (["--device", "cuda:0", "--compile-managers"], "--compile-managers profiles the env step: pass --env too"),
+        (["--device", "cuda:0", "--cuda-graph"], "--cuda-graph profiles the env step: pass --env too"),
+        (["--device", "cuda:0", "--rollout", "--env"], "pass it without --env and --cuda-graph"),
+    ],
+)
+def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv, message, capsys):
+    with pytest.raises(SystemExit) as raised:
+        load("physics_profile").main(argv)
+    assert message in str(raised.value) + capsys.readouterr().err
+
+
 def test_env_benchmark_counts_the_kernel_launching_ops_of_the_masked_step():
     env_benchmark = load("env")
     x = torch.ones(4, 3)

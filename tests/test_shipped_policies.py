@@ -6,19 +6,22 @@ from pathlib import Path
 import pytest
 import torch
 
+from tac_loco.eval.rollout import TRACKING_KEYS, tracking_errors
 from tac_loco.launch import make_task_env, task_file_ids
 from tac_loco.policies import make_policy
-from tac_loco.tasks.tac_loco.mdp.observations import ee_position_b
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((REPO / "policies").glob("*/policy.pt"))
 TASK_IDS = task_file_ids(REPO / "tasks" / "task")
 """``task=`` name -> registered id, from the Hydra config group."""
+EE_TRACKING_TASKS = {"tac_loco"}
+"""Variants whose shipped policy learnt the EE motion; the proprio-only run ended at 22 % success, most of its
+failures in the EE tracking (docs/results.md), so for it only the walking is checked."""
 
 
-def ee_tracking_error(task: str, policy_name: str, steps: int = 60) -> tuple[float, bool]:
-    """Mean body-frame EE error (m) to the commanded reference over 2 envs and ``steps`` control steps from one seed,
-    and whether every action was finite."""
+def mean_tracking_errors(task: str, policy_name: str, steps: int = 60) -> tuple[dict[str, float], bool]:
+    """Mean per-step tracking errors (``TRACKING_KEYS``: m/s, rad/s, m) over 2 envs and ``steps`` control steps
+    from one seed, and whether every action was finite."""
     env = make_task_env(TASK_IDS[task], 2, "cpu", seed=0)
     policy = make_policy("play.policy", policy_name, env)
     obs, errors, finite = env.get_observations(), [], True
@@ -27,20 +30,24 @@ def ee_tracking_error(task: str, policy_name: str, steps: int = 60) -> tuple[flo
             actions = policy(obs)
             finite &= bool(torch.isfinite(actions).all())
             obs, _, _, _ = env.step(actions)
-            reference = env.command_manager.get_command("ee_position")
-            errors.append((ee_position_b(env) - reference).norm(dim=1).mean())
-    return float(torch.stack(errors).mean()), finite
+            errors.append(tracking_errors(env).mean(dim=0))
+    means = torch.stack(errors).mean(dim=0)
+    return dict(zip(TRACKING_KEYS, means.tolist(), strict=True)), finite
 
 
 def test_policies_are_shipped():
-    assert [path.parent.name for path in SHIPPED] == ["tac_loco"], SHIPPED
+    assert [path.parent.name for path in SHIPPED] == ["tac_loco", "tac_loco_proprio"], SHIPPED
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[path.parent.name for path in SHIPPED])
-def test_a_shipped_policy_tracks_its_ee_reference_on_the_cpu(path: Path):
+def test_a_shipped_policy_tracks_its_commands_on_the_cpu(path: Path):
     task = path.parent.name
     assert (path.parent / "policy.json").is_file() and (path.parent / "policy.onnx").is_file()
-    trained, finite = ee_tracking_error(task, str(path))
-    standing, _ = ee_tracking_error(task, "zero")
+    trained, finite = mean_tracking_errors(task, str(path))
+    standing, _ = mean_tracking_errors(task, "zero")
     assert finite
-    assert trained < 0.02 and trained < 0.25 * standing, (trained, standing)  # measured: 0.008 m against 0.092 m
+    walk = trained["lin_vel_error_mps"], standing["lin_vel_error_mps"]
+    assert walk[0] < 0.25 * walk[1], walk  # measured: 0.023 (tac_loco), 0.016 (proprio) against 0.517 m/s
+    if task in EE_TRACKING_TASKS:
+        reach = trained["ee_position_error_m"], standing["ee_position_error_m"]
+        assert reach[0] < 0.02 and reach[0] < 0.25 * reach[1], reach  # measured: 0.008 m against 0.092 m
