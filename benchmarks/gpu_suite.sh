@@ -26,10 +26,11 @@
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
-# PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): the env step's kernel profile eager,
-# compiled and replayed beside the physics alone's (physics_profile.py: where the compiled step loses its time), its
-# tests, benchmarks/env.py eager, compiled and compiled-and-replayed in one process, graphed training at 4096 envs
-# without and with it, and at 16384.
+# PLAN=profile: the tactile env step's kernel profiles at 4096 envs, each its own process (physics_profile.py):
+# eager, with env.compile_managers, replayed as one CUDA graph, and the physics alone's; where the managers' time
+# goes, why the compiled step was slower on an H200 and whether the physics runs slower inside the env's graph.
+# PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
+# compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
 # (eager and replayed env step in one process), the env step's kernel profile eager and replayed
 # (physics_profile.py --env), the captured training rollout's (--rollout), and train.py eager beside --cuda-graph
@@ -129,15 +130,18 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
 }
 
-compiled() {  # env.compile_managers: first the kernel profiles that say why the compiled step was slower on an H200
-  # (2026-12-22), then the env step eager / compiled / compiled and replayed in one process, its tests, then graphed
-  # training without and with it (two processes)
+profiles() {  # the env step's kernels eager / compiled / replayed and the physics alone's, one process each
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local profile="python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20"
   step profile_env_eager 300 $profile --env
   step profile_env_compiled 420 $profile --env --compile-managers
   step profile_env_graph 300 $profile --env --cuda-graph
   step profile_physics 300 $profile
+}
+
+compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process, its tests,
+  # then graphed training without and with it (two processes)
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   step compile_env_4096 420 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
     --compile-managers --cuda-graph
   step compile_tests 420 python -m pytest -q -x tests/test_compiled_managers.py
@@ -399,7 +403,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph compile repro eval soak share"
+PLANS="plan bench graph profile compile repro eval soak share"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -420,6 +424,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       plan) bench; short_runs ;;
       bench) bench ;;
       graph) graph ;;
+      profile) profiles ;;
       compile) compiled ;;
       repro) repro ;;
       eval) evaluations ;;
