@@ -293,7 +293,8 @@ def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, pl
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph profile compile repro eval soak" in result.stderr and not (session / "repo").exists()
+    assert "allowed: plan bench graph profile compile repro eval soak" in result.stderr
+    assert not (session / "repo").exists()
 
 
 def test_gpu_suite_refuses_an_unknown_cuda_graph_setting_before_starting_anything(tmp_path):
