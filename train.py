@@ -97,6 +97,7 @@ def run(cfg: DictConfig) -> TrainOutcome:
         print_model=cfg.train.print_model,
         tf32=cfg.train.tf32,
         cuda_graph=cfg.train.cuda_graph,
+        cuda_graph_update=cfg.train.cuda_graph_update,
     )
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed + rank, cfg_transform=env_transform)
     run_dir = _run_dir(cfg, variant, resume, checkpoint)

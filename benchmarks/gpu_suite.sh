@@ -29,6 +29,10 @@
 # PLAN=profile: the tactile env step's kernel profiles at 4096 envs, each its own process (physics_profile.py):
 # eager, with env.compile_managers, replayed as one CUDA graph, and the physics alone's; where the managers' time
 # goes, why the compiled step was slower on an H200 and whether the physics runs slower inside the env's graph.
+# PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
+# training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test passes, a later
+# repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto, the default; true or false
+# force it).
 # PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
 # compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -49,11 +53,12 @@ REPRO_MIN=${REPRO_MIN:-8}
 EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
+UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
-export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN CUDA_GRAPH  # to the plan
+export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN CUDA_GRAPH UPDATE_GRAPH  # to the plan
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -139,6 +144,17 @@ profiles() {  # the env step's kernels eager / compiled / replayed and the physi
   step profile_physics 300 $profile
 }
 
+graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training benchmark without and with it
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  local train="python benchmarks/train.py --device cuda:0 --warmup 3 --cuda-graph"
+  step update_tests 300 python -m pytest -q -x tests/test_rl_graph_update.py
+  if [ "$LAST_RC" = 0 ]; then touch "$S/update.ok"; fi
+  step update_base_train_4096 240 $train --num-envs 4096 --iterations 6
+  step update_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update
+  step update_tf32_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update --tf32
+  step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update
+}
+
 compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process, its tests,
   # then graphed training without and with it (two processes)
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
@@ -159,6 +175,16 @@ graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when 
     false) echo "train.cuda_graph=false" ;;
     auto) if [ -f "$S/graph.ok" ]; then echo "train.cuda_graph=true"; else echo "train.cuda_graph=false"; fi ;;
     *) echo "CUDA_GRAPH=$CUDA_GRAPH: allowed auto, true, false" >&2; return 2 ;;
+  esac
+}
+
+update_override() {  # repro's train.cuda_graph_update: UPDATE_GRAPH=auto means true when this plan's update test passed
+  case "$UPDATE_GRAPH" in
+    true) echo "train.cuda_graph_update=true" ;;
+    false) echo "train.cuda_graph_update=false" ;;
+    auto) if [ -f "$S/update.ok" ]; then echo "train.cuda_graph_update=true"
+          else echo "train.cuda_graph_update=false"; fi ;;
+    *) echo "UPDATE_GRAPH=$UPDATE_GRAPH: allowed auto, true, false" >&2; return 2 ;;
   esac
 }
 
@@ -215,8 +241,9 @@ soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 env
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
   # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU, auto does when an earlier PLAN=share gained >= 15 %
-  local task latest resume total left graph_flag
+  local task latest resume total left graph_flag update_flag
   graph_flag=$(graph_override) || return 2
+  update_flag=$(update_override) || return 2
   total=$(schedule_total)
   for task in $TASKS; do
     resume=() left=$total
@@ -234,7 +261,7 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
     fi
     step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
       train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
-      train.max_iterations="$left" "$graph_flag" "${resume[@]}" &
+      train.max_iterations="$left" "$graph_flag" "$update_flag" "${resume[@]}" &
     parallel_repro || wait
   done
   wait
@@ -403,7 +430,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph profile compile repro eval soak share"
+PLANS="plan bench graph profile update compile repro eval soak share"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -414,7 +441,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
-  graph_override > /dev/null
+  graph_override > /dev/null && update_override > /dev/null
 }
 
 run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short runs), then the mark wait_for looks for
@@ -425,6 +452,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       bench) bench ;;
       graph) graph ;;
       profile) profiles ;;
+      update) graphed_update ;;
       compile) compiled ;;
       repro) repro ;;
       eval) evaluations ;;

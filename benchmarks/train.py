@@ -16,7 +16,9 @@ log directory here, so the logger's per-step bookkeeping (a handful of small dev
 one (``train.cuda_graph``); the warm-up iterations include that capture. ``--tf32`` runs the policy and the PPO
 update with TF32 matmuls (``train.tf32``: about 1e-3 relative error per matmul, off by default).
 ``--compile-managers`` builds the env with ``env.compile_managers`` (``tac_loco.envs.compiled_managers``); the
-warm-up iterations include the compile.
+warm-up iterations include the compile. ``--cuda-graph-update`` replays each PPO update as one captured CUDA graph
+(``train.cuda_graph_update``): the first iteration trains only the history encoder (an adaptation iteration), the
+second runs the first PPO update eagerly and the third captures it, so it needs ``--warmup 3`` or more.
 """
 
 from __future__ import annotations
@@ -46,9 +48,16 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--tf32", action="store_true", help="TF32 matmuls and convolutions on CUDA (train.tf32)")
     parser.add_argument("--compile-managers", action="store_true",
                         help="torch.compile the pure-torch managers (env.compile_managers)")
+    parser.add_argument("--cuda-graph-update", action="store_true",
+                        help="replay each PPO update as one CUDA graph (train.cuda_graph_update; CUDA only)")
     args = parser.parse_args(argv)
     if args.cuda_graph and args.warmup < 2:
         parser.error(f"--cuda-graph needs --warmup >= 2 (an eager rollout, then the capture), got {args.warmup}")
+    if args.cuda_graph_update and args.warmup < 3:
+        parser.error(
+            f"--cuda-graph-update needs --warmup >= 3 (an adaptation iteration, an eager PPO update, then the "
+            f"capture), got {args.warmup}"
+        )
     ranks = torchrun_ranks()
     device = rank_device(args.device, ranks)
 
@@ -58,7 +67,13 @@ def main(argv: list[str] | None = None) -> dict:
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
         env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank, cfg_transform=_compiled(args))
-        train_cfg = rl_cfg(args.task)(env.cfg, logger="tensorboard", cuda_graph=args.cuda_graph, tf32=args.tf32)
+        train_cfg = rl_cfg(args.task)(
+            env.cfg,
+            logger="tensorboard",
+            cuda_graph=args.cuda_graph,
+            tf32=args.tf32,
+            cuda_graph_update=args.cuda_graph_update,
+        )
         runner = TacLocoRunner(env, train_cfg, log_dir=None, device=device, run_config={})
         build_s = time.perf_counter() - start
         runner.learn(args.warmup)
@@ -80,6 +95,7 @@ def main(argv: list[str] | None = None) -> dict:
         "cuda_graph": args.cuda_graph,
         "tf32": args.tf32,
         "compile_managers": args.compile_managers,
+        "cuda_graph_update": args.cuda_graph_update,
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),

@@ -37,6 +37,7 @@ train:
   print_model: false      # print the actor and critic modules at start-up
   tf32: false             # TF32 matmuls on CUDA (faster PPO update, ~1e-3 relative matmul error)
   cuda_graph: false       # CUDA only: replay each rollout (policy, env steps, storage) as one captured CUDA graph
+  cuda_graph_update: false  # CUDA, one GPU: replay each PPO update (all its mini-batch steps) as one CUDA graph
 
 eval:
   policy: zero            # zero, random, or a checkpoint / exported TorchScript path

@@ -7,6 +7,7 @@ import os
 import random
 import shutil
 import subprocess
+import sys
 import tarfile
 import time
 from pathlib import Path
@@ -293,17 +294,45 @@ def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, pl
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph profile compile repro eval soak" in result.stderr
+    assert "allowed: plan bench graph profile update compile repro eval soak" in result.stderr
     assert not (session / "repo").exists()
 
 
-def test_gpu_suite_refuses_an_unknown_cuda_graph_setting_before_starting_anything(tmp_path):
+@pytest.mark.parametrize("setting", ["CUDA_GRAPH", "UPDATE_GRAPH"])
+def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp_path, setting: str):
     session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graph repro", "CUDA_GRAPH": "yes"}
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graph repro", setting: "yes"}
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    assert result.returncode == 2 and "CUDA_GRAPH=yes: allowed auto, true, false" in result.stderr
+    assert result.returncode == 2 and f"{setting}=yes: allowed auto, true, false" in result.stderr
     assert not (session / "repo").exists()
+
+
+@pytest.mark.parametrize(
+    ("update_graph", "update_test_passed", "flag"),
+    [("true", False, "true"), ("false", True, "false"), ("auto", True, "true"), ("auto", False, "false")],
+)
+def test_gpu_suite_repro_trains_with_the_graphed_update_as_update_graph_says(
+    tmp_path, update_graph: str, update_test_passed: bool, flag: str
+):
+    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
+    (repo / "tasks" / "schedule").mkdir(parents=True)
+    shutil.copy(BENCHMARKS.parent / "tasks" / "schedule" / "short.yaml", repo / "tasks" / "schedule")
+    session.mkdir()
+    if update_test_passed:
+        (session / "update.ok").touch()
+    bin_dir.mkdir()
+    fake = bin_dir / "python"  # python -c runs (the schedule's length); anything else only records its arguments
+    fake.write_text(f'#!/bin/bash\n[ "$1" = -c ] && exec {sys.executable} "$@"\necho "$@" >> {tmp_path / "calls"}\n')
+    fake.chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
+           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task", "RUN": "r0", "CUDA_GRAPH": "true",
+           "UPDATE_GRAPH": update_graph}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    call = (tmp_path / "calls").read_text()
+    assert call.startswith("train.py task=no_task") and "train.max_iterations=2000" in call
+    assert f"train.cuda_graph=true train.cuda_graph_update={flag}" in call
 
 
 def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp_path):

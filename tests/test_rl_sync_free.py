@@ -91,16 +91,8 @@ def test_rollout_and_mini_batch_steps_never_wait_for_the_gpu(tmp_path) -> None:
         assert not nan_found.any()
         alg.compute_returns(obs)
     batch = next(alg.storage.mini_batch_generator(alg.num_mini_batches, 1))
+    alg._raw_actor.use_privileged_latent = True
     with no_host_sync():
-        actor = alg._raw_actor
-        actor.use_privileged_latent = True
-        latent = actor.privileged_latent(batch.observations)
-        actor.distribution.update(actor.mlp(actor.get_latent(batch.observations, latent)))
-        kl = alg._adapt_learning_rate(batch.old_distribution_params, actor.output_distribution_params)
-        loss = alg._value_losses(alg.critic(batch.observations), batch).sum() + actor.output_entropy.mean() + kl
-        alg.optimizer.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(alg.critic.parameters(), alg.max_grad_norm)
-        alg.optimizer.step()
-    assert 1e-5 <= alg.learning_rate <= 1e-2
+        losses = alg._ppo_step(batch)  # the update's mini-batch step: losses, backward, clipping, Adam, the lr rule
+    assert torch.isfinite(losses).all() and 1e-5 <= alg.learning_rate <= 1e-2
     runner.logger.stop_logging_writer()

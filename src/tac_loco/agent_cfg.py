@@ -19,7 +19,7 @@ from tac_loco.env_tree import check_like_default
 from tac_loco.run_checks import RunConfigError
 
 RUN_KEYS = ("seed", "max_iterations", "save_interval", "experiment_name", "run_name", "logger", "print_model", "tf32",
-            "cuda_graph")
+            "cuda_graph", "cuda_graph_update")
 """Keys of a learner config that ``train.py`` sets from ``train.*`` and ``seed``, not from ``agent``."""
 
 

@@ -14,9 +14,9 @@ from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 
 RlCfgFactory = Callable[..., dict[str, Any]]
 """``factory(env_cfg, *, max_iterations, save_interval, experiment_name, run_name, logger, print_model, tf32,
-cuda_graph) -> dict``: an rsl_rl ``OnPolicyRunner`` train config for the task's env config (it may read its
-observation groups and action terms, so no simulation is needed: Hydra's ``agent`` tree is built from it); every
-keyword has a default."""
+cuda_graph, cuda_graph_update) -> dict``: an rsl_rl ``OnPolicyRunner`` train config for the task's env config (it may
+read its observation groups and action terms, so no simulation is needed: Hydra's ``agent`` tree is built from it);
+every keyword has a default."""
 _RL_CFG_FACTORIES: dict[str, RlCfgFactory] = {}
 
 

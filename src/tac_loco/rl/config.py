@@ -36,6 +36,7 @@ def runner_settings(
     print_model: bool = False,
     tf32: bool = False,
     cuda_graph: bool = False,
+    cuda_graph_update: bool = False,
 ) -> dict[str, Any]:
     """The keys of an rsl_rl train config that describe the run rather than the learner (shared by every task's
     learner-config factory; ``train.py`` sets them from ``train.*``)."""
@@ -51,6 +52,7 @@ def runner_settings(
         "print_model": print_model,
         "tf32": tf32,
         "cuda_graph": cuda_graph,
+        "cuda_graph_update": cuda_graph_update,
     }
 
 
@@ -74,6 +76,7 @@ def tac_loco_train_cfg(
     print_model: bool = False,
     tf32: bool = False,
     cuda_graph: bool = False,
+    cuda_graph_update: bool = False,
 ) -> dict[str, Any]:
     """A fresh train-config dict for ``OnPolicyRunner(env, cfg, log_dir, device)``.
 
@@ -82,7 +85,8 @@ def tac_loco_train_cfg(
     ``max_iterations`` is for the caller's ``runner.learn``; rsl_rl's runner does not read it. ``print_model``
     prints the actor and critic when the algorithm is built; ``tf32`` lets ``TacLocoRunner`` turn on TF32 matmuls
     on CUDA (faster updates at about 1e-3 relative error in each matmul); ``cuda_graph`` has it replay each rollout
-    as one captured CUDA graph (``TacLocoRunner._collect``).
+    as one captured CUDA graph (``TacLocoRunner._collect``), ``cuda_graph_update`` each PPO update
+    (``TwoStreamPPO``'s ``graph_update``).
     """
     tactile_groups = ["tactile"] if tactile else []
     obs_groups = {
@@ -103,6 +107,7 @@ def tac_loco_train_cfg(
         print_model=print_model,
         tf32=tf32,
         cuda_graph=cuda_graph,
+        cuda_graph_update=cuda_graph_update,
     )
     return {
         **run,

@@ -13,13 +13,15 @@ the detached privileged latent; the other iterations collect with the privileged
 
 The update never waits for the GPU inside its mini-batch loop: losses are summed on the device and read once per
 update, the learning rate is a float64 device tensor that the adaptive-KL rule updates in place (rsl_rl's exact
-rule, as ``torch.where``) and a fused Adam reads directly (fused optimizers take a tensor learning rate).
+rule, as ``torch.where``) and a fused Adam reads directly (fused optimizers take a tensor learning rate). Its inputs
+(the mini-batch order, beta, the ROA coefficient, the rollout) sit in tensors that keep their memory, so with
+``graph_update`` the whole update (epochs x mini-batches) is captured once as a CUDA graph and replayed.
 """
 
 from __future__ import annotations
 
 import inspect
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from itertools import chain
 
 import torch
@@ -32,6 +34,7 @@ from torch import nn
 
 from tac_loco.rl.models import TacLocoActor, TwoHeadCritic
 from tac_loco.rl.storage import GroupRolloutStorage
+from tac_loco.utils.cuda_graph import CapturedGraph
 
 
 def linear_ramp(step: int, start: float, end: float, delay: int, duration: int) -> float:
@@ -40,13 +43,17 @@ def linear_ramp(step: int, start: float, end: float, delay: int, duration: int) 
     return start + (end - start) * progress
 
 
-def mixed_advantages(advantages: torch.Tensor, beta: float) -> torch.Tensor:
+def mixed_advantages(advantages: torch.Tensor, beta: float | torch.Tensor) -> torch.Tensor:
     """(B, 2) advantages (loco, manip) -> (B, 2) head weights (legs, arm): own group plus beta x the other."""
     return advantages + beta * advantages.flip(-1)
 
 
 def mixed_surrogate(
-    log_prob: torch.Tensor, old_log_prob: torch.Tensor, advantages: torch.Tensor, beta: float, clip: float
+    log_prob: torch.Tensor,
+    old_log_prob: torch.Tensor,
+    advantages: torch.Tensor,
+    beta: float | torch.Tensor,
+    clip: float,
 ) -> torch.Tensor:
     """Clipped PPO surrogate loss summed over the two heads, each with its own ratio and mixed advantage.
 
@@ -82,11 +89,25 @@ class TwoStreamPPO(PPO):
         beta_steps: int = 9000,
         adaptation_interval: int = 20,
         roa_coef_schedule: Sequence[float] = (0.0, 0.1, 3000, 7000),
+        graph_update: bool = False,
         **ppo_kwargs,
     ) -> None:
         """``roa_coef_schedule`` is (start, end, delay, duration) in updates; ``adaptation_interval`` 0 disables the
-        adaptation iterations (the history encoder is then never trained)."""
+        adaptation iterations (the history encoder is then never trained). ``graph_update`` (ours; the run key
+        ``cuda_graph_update``; CUDA and one GPU only) replays each PPO update from the second on as one captured
+        CUDA graph: the same kernels on the same inputs, without the host launching the kernels of some 20
+        mini-batch steps one by one."""
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        if graph_update and torch.device(self.device).type != "cuda":
+            raise ValueError(
+                f"cuda_graph_update=true (train.cuda_graph_update) needs a CUDA device, got device={self.device!r}"
+            )
+        if graph_update and self.is_multi_gpu:
+            raise ValueError(
+                "cuda_graph_update=true (train.cuda_graph_update) runs on one GPU only: a multi-GPU update averages "
+                "gradients across ranks at every mini-batch step; set it to false under torchrun"
+            )
+        self.graph_update = graph_update
         self.optimizer = _fused_optimizer(
             ppo_kwargs.get("optimizer", "adam"),
             chain(self.actor.parameters(), self.critic.parameters()),
@@ -107,6 +128,13 @@ class TwoStreamPPO(PPO):
         )
         self.num_updates = 0
         """Completed ``update()`` calls: the clock of beta, the ROA coefficient and the adaptation iterations."""
+        self._beta_tensor = torch.zeros((), device=self.device)
+        self._roa_coef_tensor = torch.zeros((), device=self.device)
+        self._mini_batch_order: torch.Tensor | None = None
+        """This update's permutation of the rollout's samples (rsl_rl's: one draw per update, the same order in every
+        epoch), drawn into the same tensor every update."""
+        self._eager_ppo_updates = 0
+        self._update_graph: CapturedGraph[torch.Tensor] | None = None
 
     @property
     def learning_rate(self) -> float:
@@ -183,9 +211,9 @@ class TwoStreamPPO(PPO):
             delta = st.rewards[step] + not_terminal * self.gamma * next_values - st.values[step]
             advantage = delta + not_terminal * self.gamma * self.lam * advantage
             st.returns[step] = advantage + st.values[step]
-        st.advantages = st.returns - st.values
+        st.advantages.copy_(st.returns - st.values)  # in place: a captured update reads this tensor's memory
         if not self.normalize_advantage_per_mini_batch:
-            st.advantages = _normalize_per_group(st.advantages.flatten(0, 1)).view_as(st.advantages)
+            st.advantages.copy_(_normalize_per_group(st.advantages.flatten(0, 1)).view_as(st.advantages))
 
     def update(self) -> dict[str, float]:
         """One PPO update, or a history-encoder update on adaptation iterations; advances the update counter."""
@@ -199,38 +227,101 @@ class TwoStreamPPO(PPO):
 
     def _update_ppo(self) -> dict[str, float]:
         beta, roa_coef = self.beta, self.roa_coef
-        actor = self._raw_actor
-        actor.use_privileged_latent = True
-        sums = torch.zeros(len(PPO_LOSS_KEYS), device=self.device)
-        for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
-            advantages = batch.advantages
-            if self.normalize_advantage_per_mini_batch:
-                advantages = _normalize_per_group(advantages)
-            privileged_latent = actor.privileged_latent(batch.observations)
-            actor.distribution.update(actor.mlp(actor.get_latent(batch.observations, privileged_latent)))
-            log_prob = actor.head_log_prob(batch.actions)
-            values = self.critic(batch.observations)
-            entropy = actor.output_entropy.mean()
-            kl = self._adapt_learning_rate(batch.old_distribution_params, actor.output_distribution_params)
-            surrogate = mixed_surrogate(log_prob, batch.old_actions_log_prob, advantages, beta, self.clip_param)
-            value_losses = self._value_losses(values, batch)
-            with torch.no_grad():
-                history_latent = actor.history_latent(batch.observations)
-            roa = (privileged_latent - history_latent).norm(dim=-1).mean()
-            loss = surrogate + self.value_loss_coef * value_losses.sum() - self.entropy_coef * entropy + roa_coef * roa
-
-            self.optimizer.zero_grad()
-            loss.backward()
-            if self.is_multi_gpu:
-                self.reduce_parameters()
-            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
-            nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
-            self.optimizer.step()
-            with torch.no_grad():
-                sums += torch.stack((surrogate, *value_losses, entropy, roa, kl))
+        self._raw_actor.use_privileged_latent = True
+        self._beta_tensor.fill_(beta)
+        self._roa_coef_tensor.fill_(roa_coef)
+        st = self.storage
+        num_samples = st.num_envs * st.num_transitions_per_env // self.num_mini_batches * self.num_mini_batches
+        if self._mini_batch_order is None:
+            self._mini_batch_order = torch.empty(num_samples, dtype=torch.long, device=self.device)
+        torch.randperm(num_samples, out=self._mini_batch_order)
+        if self.graph_update and self._eager_ppo_updates > 0:  # the first update made the optimizer state
+            sums = self._replay_update()
+        else:
+            self._eager_ppo_updates += 1
+            sums = self._ppo_loss_sums()
         means = (sums / (self.num_learning_epochs * self.num_mini_batches)).tolist()
         losses = dict(zip(PPO_LOSS_KEYS, means, strict=True))
         return {**losses, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
+
+    def _replay_update(self) -> torch.Tensor:
+        """``_ppo_loss_sums`` as one CUDA graph, captured on the first call (the optimizer must allow it then) and
+        replayed after; nothing it rebinds is read outside it, so no state needs restoring."""
+        if self._update_graph is None:
+            self._update_graph = CapturedGraph(self._ppo_loss_sums, str(self.device), dict)
+            for group in self.optimizer.param_groups:  # fused Adam runs the same kernels either way
+                group["capturable"] = True
+            try:
+                return self._update_graph()
+            finally:
+                for group in self.optimizer.param_groups:
+                    group["capturable"] = False
+        return self._update_graph()
+
+    def _ppo_loss_sums(self) -> torch.Tensor:
+        """(len(PPO_LOSS_KEYS),) sums over every mini-batch step of the update (epochs x mini-batches), each step
+        taken on the samples ``_mini_batch_order`` puts in its slice, with beta and the ROA coefficient from their
+        tensors: every input is a tensor that keeps its memory from one update to the next."""
+        sums = torch.zeros(len(PPO_LOSS_KEYS), device=self.device)
+        for _ in range(self.num_learning_epochs):
+            for batch in self._mini_batches():
+                sums += self._ppo_step(batch)
+        return sums
+
+    def _mini_batches(self) -> Iterator[RolloutStorage.Batch]:
+        """The update's mini-batches in ``_mini_batch_order``: those of rsl_rl's ``mini_batch_generator`` for the
+        same permutation."""
+        st, order = self.storage, self._mini_batch_order
+        assert order is not None and st.distribution_params is not None
+        observations = st.observations.flatten(0, 1)
+        old_distribution_params = tuple(p.flatten(0, 1) for p in st.distribution_params)
+        size = len(order) // self.num_mini_batches
+        for start in range(0, len(order), size):
+            index = order[start : start + size]
+            yield RolloutStorage.Batch(
+                observations=observations[index],
+                actions=st.actions.flatten(0, 1)[index],
+                values=st.values.flatten(0, 1)[index],
+                advantages=st.advantages.flatten(0, 1)[index],
+                returns=st.returns.flatten(0, 1)[index],
+                old_actions_log_prob=st.actions_log_prob.flatten(0, 1)[index],
+                old_distribution_params=tuple(p[index] for p in old_distribution_params),
+            )
+
+    def _ppo_step(self, batch: RolloutStorage.Batch) -> torch.Tensor:
+        """One mini-batch step: the mixed clipped surrogate, both value losses, the entropy bonus and the ROA term,
+        one optimizer step; returns the detached (surrogate, value_loco, value_manip, entropy, roa, kl)."""
+        actor = self._raw_actor
+        advantages = batch.advantages
+        if self.normalize_advantage_per_mini_batch:
+            advantages = _normalize_per_group(advantages)
+        privileged_latent = actor.privileged_latent(batch.observations)
+        actor.distribution.update(actor.mlp(actor.get_latent(batch.observations, privileged_latent)))
+        log_prob = actor.head_log_prob(batch.actions)
+        values = self.critic(batch.observations)
+        entropy = actor.output_entropy.mean()
+        kl = self._adapt_learning_rate(batch.old_distribution_params, actor.output_distribution_params)
+        beta = self._beta_tensor
+        surrogate = mixed_surrogate(log_prob, batch.old_actions_log_prob, advantages, beta, self.clip_param)
+        value_losses = self._value_losses(values, batch)
+        with torch.no_grad():
+            history_latent = actor.history_latent(batch.observations)
+        roa = (privileged_latent - history_latent).norm(dim=-1).mean()
+        loss = (
+            surrogate
+            + self.value_loss_coef * value_losses.sum()
+            - self.entropy_coef * entropy
+            + self._roa_coef_tensor * roa
+        )
+        self.optimizer.zero_grad()
+        loss.backward()
+        if self.is_multi_gpu:
+            self.reduce_parameters()
+        nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
+        nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
+        self.optimizer.step()
+        with torch.no_grad():
+            return torch.stack((surrogate, *value_losses, entropy, roa, kl))
 
     def _update_history_encoder(self) -> dict[str, float]:
         """DWBC's adaptation step: the history latent regresses onto the detached privileged latent."""
@@ -316,7 +407,15 @@ class TwoStreamPPO(PPO):
         storage = GroupRolloutStorage(
             env.num_envs, cfg["num_steps_per_env"], obs, [env.num_actions], num_groups, device
         )
-        alg = alg_class(actor, critic, storage, device=device, **alg_cfg, multi_gpu_cfg=cfg["multi_gpu"])
+        alg = alg_class(
+            actor,
+            critic,
+            storage,
+            device=device,
+            **alg_cfg,
+            graph_update=cfg.get("cuda_graph_update", False),
+            multi_gpu_cfg=cfg["multi_gpu"],
+        )
         alg.compile(cfg.get("torch_compile_mode"))
         return alg
 

@@ -44,6 +44,11 @@ class TacLocoRunner(OnPolicyRunner):
         if train_cfg.get("cuda_graph", False) and torch.device(device).type != "cuda":
             raise ValueError(f"cuda_graph=true (train.cuda_graph) needs a CUDA device, got device={device!r}")
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        if self.cfg.get("cuda_graph_update", False) and not getattr(self.alg, "graph_update", False):
+            raise ValueError(
+                f"cuda_graph_update=true (train.cuda_graph_update) replays TwoStreamPPO's update; this task's "
+                f"algorithm is {type(self.alg).__name__}: set it to false"
+            )
         if self.cfg.get("tf32", False) and str(device).startswith("cuda"):
             torch.backends.cuda.matmul.allow_tf32 = True
             torch.backends.cudnn.allow_tf32 = True

@@ -116,10 +116,12 @@ def go2_flat_rl_cfg(
     print_model: bool = False,
     tf32: bool = False,
     cuda_graph: bool = False,
+    cuda_graph_update: bool = False,
 ) -> dict[str, Any]:
     """Plain rsl_rl PPO with MLP actor and critic (Isaac Lab's ``UnitreeGo2FlatPPORunnerCfg`` sizes and
     hyperparameters); ``env_cfg`` is not read: the observation groups are fixed by ``go2_flat_env_cfg``. ``print_model``
-    ``tf32`` and ``cuda_graph`` as in ``tac_loco_train_cfg``."""
+    ``tf32`` and ``cuda_graph`` as in ``tac_loco_train_cfg``; ``cuda_graph_update`` is refused by the runner (rsl_rl's
+    PPO has no captured update)."""
     # lazily: registering task ids must not import the learner
     from tac_loco.rl.config import PPO_HYPERPARAMETERS, runner_settings
 
@@ -133,6 +135,7 @@ def go2_flat_rl_cfg(
         print_model=print_model,
         tf32=tf32,
         cuda_graph=cuda_graph,
+        cuda_graph_update=cuda_graph_update,
     )
     return {
         **run,
