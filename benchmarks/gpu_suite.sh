@@ -30,9 +30,9 @@
 # eager, with env.compile_managers, replayed as one CUDA graph, and the physics alone's; where the managers' time
 # goes, why the compiled step was slower on an H200 and whether the physics runs slower inside the env's graph.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
-# training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test passes, a later
-# repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto, the default; true or false
-# force it).
+# training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
+# 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
+# the default; true or false force it).
 # PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
 # compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -58,7 +58,8 @@ SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
-export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN CUDA_GRAPH UPDATE_GRAPH  # to the plan
+export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
+export CUDA_GRAPH UPDATE_GRAPH
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -147,10 +148,12 @@ profiles() {  # the env step's kernels eager / compiled / replayed and the physi
 graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training benchmark without and with it
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local train="python benchmarks/train.py --device cuda:0 --warmup 3 --cuda-graph"
+  local tests_rc
   step update_tests 300 python -m pytest -q -x tests/test_rl_graph_update.py
-  if [ "$LAST_RC" = 0 ]; then touch "$S/update.ok"; fi
+  tests_rc=$LAST_RC
   step update_base_train_4096 240 $train --num-envs 4096 --iterations 6
   step update_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update
+  if [ "$tests_rc" = 0 ] && [ "$LAST_RC" = 0 ]; then touch "$S/update.ok"; fi
   step update_tf32_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update --tf32
   step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update
 }
@@ -178,7 +181,7 @@ graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when 
   esac
 }
 
-update_override() {  # repro's train.cuda_graph_update: UPDATE_GRAPH=auto means true when this plan's update test passed
+update_override() {  # repro's train.cuda_graph_update: UPDATE_GRAPH=auto: true when this plan's update steps passed
   case "$UPDATE_GRAPH" in
     true) echo "train.cuda_graph_update=true" ;;
     false) echo "train.cuda_graph_update=false" ;;
