@@ -27,8 +27,9 @@
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
 # PLAN=profile: the tactile env step's kernel profiles at 4096 envs, each its own process (physics_profile.py):
-# eager, with env.compile_managers, replayed as one CUDA graph, and the physics alone's; where the managers' time
-# goes, why the compiled step was slower on an H200 and whether the physics runs slower inside the env's graph.
+# eager, with env.compile_managers, replayed as one CUDA graph, the physics alone's and the captured training
+# rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
+# slower inside the env's graph, and what the policy side adds to a rollout step.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
@@ -136,13 +137,14 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
   echo "$(date +%T) graph tests rc=$tests_rc, graphed training rc=$train_rc" >> "$S/progress.txt"
 }
 
-profiles() {  # the env step's kernels eager / compiled / replayed and the physics alone's, one process each
+profiles() {  # the env step's kernels eager / compiled / replayed, the physics alone's, the rollout's: one process each
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local profile="python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20"
   step profile_env_eager 300 $profile --env
   step profile_env_compiled 420 $profile --env --compile-managers
   step profile_env_graph 300 $profile --env --cuda-graph
   step profile_physics 300 $profile
+  step profile_rollout 300 $profile --rollout --steps 5
 }
 
 graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training benchmark without and with it
