@@ -10,8 +10,12 @@ import json
 from pathlib import Path
 
 ENV_COLUMNS = ("num_envs", "env_steps_per_s", "physics_env_steps_per_s", "manager_overhead", "host_syncs", "build_s")
-TRAIN_COLUMNS = ("num_envs", "env_steps_per_s", "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "gpu_used_gb",
-                 "build_s")
+TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "env_steps_per_s", "iteration_s", "collect_s",
+                 "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
+PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
+                   "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step")
+PROFILES = ("physics_profile", "env_profile", "rollout_profile")
+TOP_KERNELS = 5
 
 
 def table(rows: list[dict], columns: tuple[str, ...]) -> str:
@@ -29,15 +33,28 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("results", type=Path, help="results.jsonl of a suite run")
     args = parser.parse_args(argv)
     rows = [json.loads(line) for line in args.results.read_text().splitlines() if line.strip()]
-    kinds: dict[str, list[dict]] = {"env": [], "train": [], "other": []}
+    kinds: dict[str, list[dict]] = {"env": [], "train": [], "profile": [], "other": []}
     for row in rows:
         result = row.get("result") or {}
-        kind = "env" if "manager_overhead" in result else "train" if result.get("benchmark") == "train" else "other"
+        benchmark = result.get("benchmark")
+        kind = (
+            "env"
+            if "manager_overhead" in result
+            else "train"
+            if benchmark == "train"
+            else "profile"
+            if benchmark in PROFILES
+            else "other"
+        )
         kinds[kind].append(row)
     names = {(row.get("result") or {}).get("device_name") for row in rows}
     print(f"GPU: {', '.join(sorted(n for n in names if n))}\n")
     print(table(kinds["env"], ENV_COLUMNS), "\n")
     print(table(kinds["train"], TRAIN_COLUMNS), "\n")
+    print(table(kinds["profile"], PROFILE_COLUMNS), "\n")
+    for row in kinds["profile"]:
+        top = ", ".join(f"{k['kernel']} {100 * k['share']:.1f} %" for k in row["result"].get("top", [])[:TOP_KERNELS])
+        print(f"- {row['step']}, top kernels by share of kernel time: {top}")
     for row in kinds["other"]:
         print(f"- {row['step']} (rc {row['rc']}, {row['wall_s']} s): {json.dumps(row.get('result'))[:400]}")
 

@@ -116,10 +116,14 @@ def test_soak_stops_on_its_time_budget_with_the_counts_so_far(capsys):
 
 def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     env = {"device_name": "GPU X", "num_envs": 4096, "env_steps_per_s": 5, "manager_overhead": 0.2, "host_syncs": []}
+    profile = {"benchmark": "env_profile", "cuda_graph": False, "compile_managers": False, "step_ms": 14.1,
+               "kernel_ms_per_step": 13.9, "warp_kernel_ms_per_step": 11.2, "torch_kernel_ms_per_step": 2.7,
+               "kernels_per_step": 700.0, "top": [{"kernel": "a", "share": 0.6}, {"kernel": "b", "share": 0.105}]}
     rows = [
         {"step": "env_4096", "rc": 0, "wall_s": 3, "result": env},
         {"step": "train_4096", "rc": 0, "wall_s": 3, "result": {"benchmark": "train", "learn_s": 0.5}},
         {"step": "profile_4096", "rc": 124, "wall_s": 90, "result": None},
+        {"step": "profile_env_eager", "rc": 0, "wall_s": 40, "result": profile},
     ]
     results = tmp_path / "results.jsonl"
     results.write_text("".join(json.dumps(row) + "\n" for row in rows))
@@ -127,8 +131,10 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("GPU: GPU X\n")
     assert "| env_4096 | 0 | 4096 | 5 | - | 0.2 | [] | - |" in out
-    assert "| train_4096 | 0 | - | - | - | - | 0.5 | - | - | - |" in out
+    assert "| train_4096 | 0 | - | - | - | - | - | - | - | 0.5 | - | - | - |" in out
     assert "- profile_4096 (rc 124, 90 s): null" in out
+    assert '| profile_env_eager | 0 | "env_profile" | false | false | 14.1 | 13.9 | 11.2 | 2.7 | 700.0 |' in out
+    assert "- profile_env_eager, top kernels by share of kernel time: a 60.0 %, b 10.5 %" in out
 
 
 def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
