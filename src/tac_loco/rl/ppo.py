@@ -273,13 +273,17 @@ class TwoStreamPPO(PPO):
         same permutation."""
         st, order = self.storage, self._mini_batch_order
         assert order is not None and st.distribution_params is not None
-        observations = st.observations.flatten(0, 1)
+        observations = {group: value.flatten(0, 1) for group, value in st.observations.items()}
         old_distribution_params = tuple(p.flatten(0, 1) for p in st.distribution_params)
         size = len(order) // self.num_mini_batches
         for start in range(0, len(order), size):
             index = order[start : start + size]
             yield RolloutStorage.Batch(
-                observations=observations[index],
+                # the indexed groups under a given batch size, the way the env builds observations inside captured
+                # rollouts, rather than TensorDict indexing, whose bookkeeping no capture has run yet
+                observations=TensorDict(
+                    {group: value[index] for group, value in observations.items()}, batch_size=[size], device=st.device
+                ),
                 actions=st.actions.flatten(0, 1)[index],
                 values=st.values.flatten(0, 1)[index],
                 advantages=st.advantages.flatten(0, 1)[index],
