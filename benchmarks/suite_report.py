@@ -14,7 +14,6 @@ TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "env_ste
                  "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
 PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
                    "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step")
-PROFILES = ("physics_profile", "env_profile", "rollout_profile")
 TOP_KERNELS = 5
 
 
@@ -28,6 +27,17 @@ def table(rows: list[dict], columns: tuple[str, ...]) -> str:
     return "\n".join(lines)
 
 
+def _kind(result: dict) -> str:
+    """Which table a step's JSON result goes in, told by the keys only its benchmark writes."""
+    if "manager_overhead" in result:
+        return "env"
+    if result.get("benchmark") == "train":
+        return "train"
+    if "kernel_ms_per_step" in result:  # benchmarks/physics_profile.py, whichever of its three modes
+        return "profile"
+    return "other"
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", type=Path, help="results.jsonl of a suite run")
@@ -35,18 +45,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = [json.loads(line) for line in args.results.read_text().splitlines() if line.strip()]
     kinds: dict[str, list[dict]] = {"env": [], "train": [], "profile": [], "other": []}
     for row in rows:
-        result = row.get("result") or {}
-        benchmark = result.get("benchmark")
-        kind = (
-            "env"
-            if "manager_overhead" in result
-            else "train"
-            if benchmark == "train"
-            else "profile"
-            if benchmark in PROFILES
-            else "other"
-        )
-        kinds[kind].append(row)
+        kinds[_kind(row.get("result") or {})].append(row)
     names = {(row.get("result") or {}).get("device_name") for row in rows}
     print(f"GPU: {', '.join(sorted(n for n in names if n))}\n")
     print(table(kinds["env"], ENV_COLUMNS), "\n")

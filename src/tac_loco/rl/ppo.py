@@ -133,7 +133,8 @@ class TwoStreamPPO(PPO):
         self._mini_batch_order: torch.Tensor | None = None
         """This update's permutation of the rollout's samples (rsl_rl's: one draw per update, the same order in every
         epoch), drawn into the same tensor every update."""
-        self._eager_ppo_updates = 0
+        self._made_optimizer_state = False
+        """Whether an eager PPO update has run in this process, creating the optimizer state a capture needs."""
         self._update_graph: CapturedGraph[torch.Tensor] | None = None
 
     @property
@@ -235,10 +236,10 @@ class TwoStreamPPO(PPO):
         if self._mini_batch_order is None:
             self._mini_batch_order = torch.empty(num_samples, dtype=torch.long, device=self.device)
         torch.randperm(num_samples, out=self._mini_batch_order)
-        if self.graph_update and self._eager_ppo_updates > 0:  # the first update made the optimizer state
+        if self.graph_update and self._made_optimizer_state:
             sums = self._replay_update()
         else:
-            self._eager_ppo_updates += 1
+            self._made_optimizer_state = True
             sums = self._ppo_loss_sums()
         means = (sums / (self.num_learning_epochs * self.num_mini_batches)).tolist()
         losses = dict(zip(PPO_LOSS_KEYS, means, strict=True))
