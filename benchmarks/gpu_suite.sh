@@ -76,6 +76,10 @@ step() {  # step NAME TIMEOUT_S COMMAND...
   echo "== $(date +%T) $name: $*" >> "$S/log.txt"
   timeout "$limit" "$@" > "$S/$name.stdout" 2>> "$S/log.txt"
   rc=$?
+  if [ "$rc" != 0 ]; then  # a failed test prints why on stdout, which does not come back otherwise
+    echo "-- $name rc=$rc: the last 60 lines of its stdout" >> "$S/log.txt"
+    tail -n 60 "$S/$name.stdout" >> "$S/log.txt"
+  fi
   line=$(grep '^{' "$S/$name.stdout" | tail -1 || true)
   echo "{\"step\": \"$name\", \"rc\": $rc, \"wall_s\": $((SECONDS - start)), \"result\": ${line:-null}}" >> "$S/results.jsonl"
   echo "$(date +%T) $name rc=$rc $((SECONDS - start)) s" >> "$S/progress.txt"

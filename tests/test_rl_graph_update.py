@@ -81,3 +81,25 @@ def test_replayed_updates_give_the_eager_updates_losses_and_weights(adaptation_i
         for key, value in eager.items():
             assert graph[key] == pytest.approx(value, rel=1e-5, abs=1e-7), (iteration, key)
     torch.testing.assert_close(graph_weights, eager_weights, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_a_graphed_update_follows_captured_rollouts() -> None:
+    """Training's configuration: replayed rollouts run no Python, so the actor's distribution still holds the eager
+    update's autograd graph when the update is captured (its nodes must be on the capture's stream)."""
+    from tac_loco.envs import rl_cfg
+    from tac_loco.launch import make_task_env
+
+    task = "TacLoco-Go2-WX250s-Tactile-v0"
+    env = make_task_env(task, 64, "cuda:0", seed=0)
+    cfg = rl_cfg(task)(env.cfg, cuda_graph=True, cuda_graph_update=True)
+    runner = TacLocoRunner(env, cfg, log_dir=None, device="cuda:0", run_config={})
+    losses: list[dict[str, float]] = []
+    update = runner.alg.update
+    runner.alg.update = lambda: losses.append(update()) or losses[-1]  # type: ignore[method-assign]
+    runner.learn(4)  # an adaptation update, the eager PPO update, the captured one, a replayed one
+    graph = runner.alg._update_graph
+    assert graph is not None and graph.captured and runner.rollout_graphs
+    assert all(torch.isfinite(torch.tensor(list(loss.values()))).all() for loss in losses[1:])
+    assert losses[3] != losses[2]  # the replay ran on the new rollout
+    assert torch.isfinite(torch.cat([p.detach().flatten() for p in runner.alg.actor.parameters()])).all()

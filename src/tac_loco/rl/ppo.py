@@ -136,6 +136,10 @@ class TwoStreamPPO(PPO):
         self._made_optimizer_state = False
         """Whether an eager PPO update has run in this process, creating the optimizer state a capture needs."""
         self._update_graph: CapturedGraph[torch.Tensor] | None = None
+        self._update_stream = torch.cuda.Stream(device=self.device) if graph_update else None
+        """With ``graph_update``, the stream of every PPO update, the eager first one and the capture alike: the
+        actor's last distribution keeps the autograd nodes of an update alive into the next (a replayed rollout runs
+        no Python to replace it), and a capture fails on nodes made on the default stream."""
 
     @property
     def learning_rate(self) -> float:
@@ -236,20 +240,31 @@ class TwoStreamPPO(PPO):
         if self._mini_batch_order is None:
             self._mini_batch_order = torch.empty(num_samples, dtype=torch.long, device=self.device)
         torch.randperm(num_samples, out=self._mini_batch_order)
-        if self.graph_update and self._made_optimizer_state:
-            sums = self._replay_update()
-        else:
-            self._made_optimizer_state = True
-            sums = self._ppo_loss_sums()
+        sums = self._graphed_update() if self.graph_update else self._ppo_loss_sums()
         means = (sums / (self.num_learning_epochs * self.num_mini_batches)).tolist()
         losses = dict(zip(PPO_LOSS_KEYS, means, strict=True))
         return {**losses, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
 
+    def _graphed_update(self) -> torch.Tensor:
+        """``_ppo_loss_sums`` on the update stream: eager the first time (it makes the optimizer state), replayed
+        from one capture after; the default stream waits for it, so the rollout that follows sees the new weights."""
+        assert self._update_stream is not None
+        caller = torch.cuda.current_stream(self.device)
+        self._update_stream.wait_stream(caller)
+        with torch.cuda.stream(self._update_stream):
+            if self._made_optimizer_state:
+                sums = self._replay_update()
+            else:
+                self._made_optimizer_state = True
+                sums = self._ppo_loss_sums()
+        caller.wait_stream(self._update_stream)
+        return sums
+
     def _replay_update(self) -> torch.Tensor:
-        """``_ppo_loss_sums`` as one CUDA graph, captured on the first call (the optimizer must allow it then) and
-        replayed after; nothing it rebinds is read outside it, so no state needs restoring."""
+        """``_ppo_loss_sums`` as one CUDA graph, captured on the update stream on the first call (the optimizer must
+        allow it then) and replayed after; nothing it rebinds is read outside it, so no state needs restoring."""
         if self._update_graph is None:
-            self._update_graph = CapturedGraph(self._ppo_loss_sums, str(self.device), dict)
+            self._update_graph = CapturedGraph(self._ppo_loss_sums, str(self.device), dict, self._update_stream)
             for group in self.optimizer.param_groups:  # fused Adam runs the same kernels either way
                 group["capturable"] = True
             try:

@@ -87,15 +87,25 @@ class CapturedGraph(Generic[T]):
     tensors each time (overwritten by every replay).
 
     ``state_roots`` gives the objects whose rebound tensors are restored (see the module docstring); it is called at
-    capture time, so it sees the objects of then. ``restored`` lists the paths that needed it.
+    capture time, so it sees the objects of then. ``restored`` lists the paths that needed it. ``stream`` is the
+    stream to record on (a new one when None): a function with a backward pass must be captured on the stream its
+    eager warm-up ran on, since autograd's gradient-accumulation nodes keep the stream they were made on and a
+    capture cannot wait on another stream (torch's "whole network capture" recipe).
     """
 
-    def __init__(self, fn: Callable[[], T], device: str, state_roots: Callable[[], Mapping[str, Any]]) -> None:
+    def __init__(
+        self,
+        fn: Callable[[], T],
+        device: str,
+        state_roots: Callable[[], Mapping[str, Any]],
+        stream: torch.cuda.Stream | None = None,
+    ) -> None:
         if torch.device(device).type != "cuda":
             raise ValueError(f"CUDA graphs need a CUDA device, got device={device!r}")
         self._fn = fn
         self.device = torch.device(device)
         self._state_roots = state_roots
+        self._stream = stream
         self._graph: torch.cuda.CUDAGraph | None = None
         self._outputs: T | None = None
         self.restored: list[str] = []
@@ -116,7 +126,7 @@ class CapturedGraph(Generic[T]):
 
         torch.cuda.synchronize(self.device)
         wp.synchronize_device(str(self.device))
-        stream = torch.cuda.Stream(device=self.device)
+        stream = self._stream if self._stream is not None else torch.cuda.Stream(device=self.device)
         warp_stream = wp.stream_from_torch(stream)
         graph = torch.cuda.CUDAGraph()
         before = state_leaves(self._state_roots())
