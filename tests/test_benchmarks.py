@@ -417,3 +417,39 @@ def test_gpu_suite_restores_the_kernel_cache_from_the_parts_folder_kc_parts_name
                             cwd=BENCHMARKS.parent, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "kernel cache restored" in result.stdout and (cache / "module.cubin").read_bytes() == b"sm_90"
+
+
+def _git(repo: Path, *args: str) -> str:
+    return subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True, text=True).stdout
+
+
+def test_device_tree_leaves_out_the_bulky_folders_but_the_kept_run_and_widens_back(tmp_path):
+    repo = tmp_path / "repo"
+    files = ["src/code.py", "runs/a/r0/model_5.pt", "runs/b/r0/model_9.pt", "policies/a/policy.pt",
+             "results/r0/summary.json", "docs/images/curve.png", "docs/guide.md"]
+    for name in files:
+        (repo / name).parent.mkdir(parents=True, exist_ok=True)
+        (repo / name).write_bytes(b"x" * 1000)
+    _git(repo.parent, "init", "-q", str(repo))
+    _git(repo, "add", ".")
+    _git(repo, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "tree")
+    script = str(BENCHMARKS / "device_tree.sh")
+
+    def device_tree(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["bash", script, *args], cwd=repo, check=False, capture_output=True, text=True)
+
+    narrowed = device_tree("narrow", "runs/a/r0")
+    assert narrowed.returncode == 0, narrowed.stderr
+    present = sorted(
+        str(path.relative_to(repo)) for path in repo.rglob("*") if path.is_file() and ".git" not in path.parts
+    )
+    assert present == ["docs/guide.md", "runs/a/r0/model_5.pt", "src/code.py"]
+    assert "0.0 MB would travel" in narrowed.stdout  # 3 kB
+    assert device_tree("widen").returncode == 0
+    assert all((repo / name).is_file() for name in files)
+    missing = device_tree("narrow", "runs/c")
+    assert missing.returncode == 2 and "KEEP 'runs/c' holds no tracked file" in missing.stderr
+    (repo / "runs/b/r0/model_9.pt").write_bytes(b"changed")
+    refused = device_tree("narrow")
+    assert refused.returncode == 2 and "uncommitted changes under runs" in refused.stderr
+    assert (repo / "runs/b/r0/model_9.pt").read_bytes() == b"changed"

@@ -124,6 +124,7 @@ class CapturedGraph(Generic[T]):
     def _capture(self) -> None:
         import warp as wp  # the heavy import stays out of CPU-only users of this module
 
+        wp.init()  # a no-op once Warp runs; a pure-torch function (the PPO update) may be the first to need it
         torch.cuda.synchronize(self.device)
         wp.synchronize_device(str(self.device))
         stream = self._stream if self._stream is not None else torch.cuda.Stream(device=self.device)
