@@ -32,8 +32,9 @@ from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 TRACE: list[str] = []
 STEP_WITH_RESET = ["actions", "sim.step", "terminations", "rewards", "curriculum", "event.reset", "sim.reset"]
 STEP_WITH_RESET += ["command.resample", "command.update", "event.interval", "observations"]
-MASKED_STEP = [*STEP_WITH_RESET[:8], "command.resample", *STEP_WITH_RESET[8:]]
-"""Without host checks the command timers resample too (masked), at every step: the same work each step."""
+MASKED_STEP = STEP_WITH_RESET
+"""Without host checks every step runs the reset and one masked command resample (the step's reset envs and the
+timers that ran out, in one draw), whether or not an env is done: the same work each step."""
 
 
 class TracedSim(FakeSimulation):

@@ -124,9 +124,8 @@ def test_timers_count_on_the_device_and_the_masked_path_resamples_every_step(mon
     assert (manager._due_step["count"] > env.step_count).all()  # every timer was restarted when it ran out
     command = manager.get_command("count")
     assert (command[:, 0] >= 1 + 20 // 10).all()  # resampled every 5-10 steps
-    # The masked path also resamples at every step's reset (all-False masks here: no episode ends).
-    timer_checks = sum(checks) - (0 if host_checks else 20)
+    # The masked path draws once per step, the step's reset envs folded into the timers' mask (none end here).
     if host_checks:  # the first timer can be due at step 4 (0.1 s at dt 0.02, less one for float32 draws)
-        assert 0 < timer_checks <= 20 - 3
+        assert 0 < sum(checks) <= 20 - 3
     else:
-        assert timer_checks == 20
+        assert sum(checks) == 20

@@ -175,8 +175,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         if self.host_checks and not self.reset_buf.any():
             log, counts = self._idle_log()
         else:
-            log, counts = self._reset(self.reset_buf)
-        self.command_manager.compute()
+            log, counts = self._reset(self.reset_buf, resample_commands=False)
+        self.command_manager.compute(self.reset_buf)  # the new episodes' commands, with the timers' resample
         if self.event_manager.apply_interval():
             self.state_cache.clear()
         self.obs_buf = self.observation_manager.compute()
@@ -195,12 +195,15 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.extras.setdefault("log", {}).update(log)
         self.extras.setdefault("log_counts", {}).update(counts)
 
-    def _reset(self, env_mask: torch.Tensor) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
+    def _reset(
+        self, env_mask: torch.Tensor, resample_commands: bool = True
+    ) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
         """Start new episodes in the envs of ``env_mask`` (num_envs,) bool, reading nothing back to the host.
 
         Every manager hook acts on all envs and keeps its result where the mask is set, so an all-False mask
         changes no state. Returns the log (the curriculum's per-step states and the managers' episode means) and
-        the counts of the episode-based entries.
+        the counts of the episode-based entries. ``resample_commands`` False leaves the new episodes' commands to
+        the step's ``command_manager.compute(env_mask)`` (no reset hook after the command manager's reads them).
         """
         count = env_mask.sum()
         log = dict(self.curriculum_manager.compute(env_mask))
@@ -209,7 +212,10 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.state_cache.clear()  # the managers' resets below read the new state (the EE command starts from it)
         episode: dict[str, torch.Tensor] = {}
         for manager in self._reset_order:
-            episode.update(manager.reset(env_mask))
+            if manager is self.command_manager:
+                episode.update(self.command_manager.reset(env_mask, resample=resample_commands))
+            else:
+                episode.update(manager.reset(env_mask))
         self.episode_length_buf.masked_fill_(env_mask, 0)
         self.state_cache.clear()
         self._episode_keys = tuple(episode)

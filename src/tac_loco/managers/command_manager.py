@@ -76,23 +76,30 @@ class CommandManager(ManagerBase):
     def get_command(self, name: str) -> torch.Tensor:
         return self.get_term(name).command
 
-    def compute(self) -> None:
-        """Resample the envs whose timer ran out (masked), then advance every command by one step.
+    def compute(self, reset_mask: torch.Tensor | None = None) -> None:
+        """Resample the envs whose timer ran out and those of ``reset_mask`` (N,) bool (envs that ``reset(...,
+        resample=False)`` started this step), in one masked draw; then advance every command by one step.
 
         Without host checks (CUDA) every term resamples on every step, masked: the same work at every step, so the
-        step can be captured as a CUDA graph (the timers count on the device, ``env.step_count``)."""
+        step can be captured as a CUDA graph (the timers count on the device, ``env.step_count``). Folding the reset
+        envs into the timer's draw halves that work: the env step's resample ran twice per step before."""
         for term in self._terms:
             due_mask = self._due_step[term.name] <= self._env.step_count
+            if reset_mask is not None:
+                due_mask |= reset_mask
             if not self._env.host_checks or due_mask.any():
                 self._resample(term, due_mask)
             term.invoke("update")
 
-    def reset(self, env_mask: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Each command's episode metrics, then a fresh command for the envs of ``env_mask`` (term by term)."""
+    def reset(self, env_mask: torch.Tensor, resample: bool = True) -> dict[str, torch.Tensor]:
+        """Each command's episode metrics, then a fresh command for the envs of ``env_mask`` (term by term), or,
+        with ``resample`` False, none yet: the env step passes the mask on to ``compute``, which runs before anything
+        reads the commands again."""
         log: dict[str, torch.Tensor] = {}
         for term in self._terms:
             log |= self._reset_terms((term,), env_mask)
-            self._resample(term, env_mask)
+            if resample:
+                self._resample(term, env_mask)
         return log
 
     def _resample(self, term: Term[CommandTermCfg], env_mask: torch.Tensor) -> None:

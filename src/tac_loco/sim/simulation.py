@@ -517,10 +517,12 @@ class Simulation:
         return as_env_mask(envs, self.num_envs, self.device), per_env_rows(values, envs, self.num_envs)
 
     def nonfinite_envs(self) -> torch.Tensor:
-        """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``."""
-        finite = torch.isfinite(self._joint_q).all(dim=1) & torch.isfinite(self._joint_qd).all(dim=1)
-        fast = self._joint_qd.abs().amax(dim=1) > self.cfg.physics.max_joint_speed
-        return ~finite | fast
+        """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``.
+
+        The speed test catches a NaN or inf velocity too (``amax`` propagates NaN, and NaN or inf <= limit is
+        false), so only the positions need their own finiteness check."""
+        calm = self._joint_qd.abs().amax(dim=1) <= self.cfg.physics.max_joint_speed
+        return ~(calm & torch.isfinite(self._joint_q).all(dim=1))
 
 
 @wp.kernel
