@@ -120,18 +120,24 @@ class FeetGait:
 
     def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv) -> None:
         self.timers = FootTimers.of(env, cfg.params["threshold"])
-        self._sync = torch.tensor(SYNC_PAIRS, device=env.device).T
-        self._anti = torch.tensor(ANTI_PAIRS, device=env.device).T
-        """(2, pairs) foot indices, built once on the device."""
+        air, contact = 0, self.timers.air_time.shape[1]  # offsets of the two halves of [air times | contact times]
+        left, right = [], []
+        for i, j in SYNC_PAIRS:  # S(i, j): T^a_i - T^a_j and T^c_i - T^c_j
+            left += [air + i, contact + i]
+            right += [air + j, contact + j]
+        for i, j in ANTI_PAIRS:  # A(i, j): T^a_i - T^c_j and T^c_i - T^a_j
+            left += [air + i, contact + i]
+            right += [contact + j, air + j]
+        self._left = torch.tensor(left, device=env.device)
+        self._right = torch.tensor(right, device=env.device)
+        """Indices into the (N, 2 * feet) [air | contact] times of each squared difference's two sides."""
 
     def __call__(self, env: ManagerBasedRlEnv, threshold: float, sigma: float, max_error: float) -> torch.Tensor:
+        """The product of the six exponentials as one exponential of the sum of their twelve clipped terms."""
         self.timers.update()
-        air, contact = self.timers.air_time, self.timers.contact_time
-        cap = max_error**2
-        (si, sj), (ai, aj) = self._sync, self._anti
-        sync = ((air[:, si] - air[:, sj]) ** 2).clamp(max=cap) + ((contact[:, si] - contact[:, sj]) ** 2).clamp(max=cap)
-        anti = ((air[:, ai] - contact[:, aj]) ** 2).clamp(max=cap) + ((contact[:, ai] - air[:, aj]) ** 2).clamp(max=cap)
-        return torch.exp(-torch.cat((sync, anti), dim=1) / sigma).prod(dim=1)
+        times = torch.cat((self.timers.air_time, self.timers.contact_time), dim=1)
+        clipped = (times[:, self._left] - times[:, self._right]).square().clamp(max=max_error**2)
+        return torch.exp(clipped.sum(dim=1) * (-1.0 / sigma))
 
     def reset(self, env_mask: torch.Tensor) -> None:
         self.timers.reset(env_mask)
