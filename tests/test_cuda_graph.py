@@ -33,6 +33,20 @@ def test_rebound_tensors_are_copied_back_into_the_captured_ones():
     assert holder["kept"] is kept and kept.item() == 2.0
 
 
+def test_paths_sharing_a_rebound_tensor_are_restored_with_one_copy(monkeypatch):
+    shared = torch.zeros(())
+    holder = {"counts": {"a": shared, "b": shared, "c": shared}}
+    before = state_leaves({"h": holder})
+    fresh = torch.tensor(4.0)
+    holder["counts"] = dict.fromkeys("abc", fresh)
+    copies = []
+    original_copy = torch.Tensor.copy_
+    monkeypatch.setattr(torch.Tensor, "copy_", lambda self, src: copies.append(1) or original_copy(self, src))
+    restored = restore_rebound_state(before, state_leaves({"h": holder}))
+    assert sorted(restored) == ["h.counts.a", "h.counts.b", "h.counts.c"] and len(copies) == 1
+    assert all(holder["counts"][key] is shared for key in "abc") and shared.item() == 4.0
+
+
 def test_rebound_tensor_of_another_shape_is_an_error_naming_its_path():
     holder = {"buffer": torch.zeros(3)}
     before = state_leaves({"env": holder})

@@ -62,8 +62,10 @@ def state_leaves(roots: Mapping[str, Any]) -> dict[str, StateLeaf]:
 def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, StateLeaf]) -> list[str]:
     """Copy each tensor that replaced one of ``before`` into the old tensor and bind the old one again; returns the
     paths restored. Inside a capture the copies are part of the graph, so every replay ends with the state in the
-    tensors the next replay reads."""
+    tensors the next replay reads. Paths that shared a tensor before and after (the env's per-key episode counts are
+    one tensor) cost one copy: each copy is a kernel of every replay."""
     restored = []
+    copied: set[tuple[int, int]] = set()
     for path, new in after.items():
         old = before.get(path)
         if old is None or new.tensor is old.tensor:
@@ -76,7 +78,9 @@ def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, S
             )
         if isinstance(new.owner, tuple):
             raise RuntimeError(f"{path} was rebound inside a tuple, which cannot be restored after graph capture")
-        old.tensor.copy_(new.tensor)
+        if (id(old.tensor), id(new.tensor)) not in copied:
+            copied.add((id(old.tensor), id(new.tensor)))
+            old.tensor.copy_(new.tensor)
         new.rebind(old.tensor)
         restored.append(path)
     return restored
