@@ -34,8 +34,9 @@ def frame_relative_position(frame_pose: torch.Tensor, point: torch.Tensor) -> to
 def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Hamilton product ``a * b`` of (x, y, z, w) quaternions: rotate by ``b``, then by ``a``.
 
-    In vector form, (a_v, a_w)(b_v, b_w) = (a_w b_v + b_w a_v + a_v x b_v, a_w b_w - a_v . b_v): seven torch ops
-    with fused multiply-adds where the sixteen scalar products took 29, and each op is a kernel on the GPU.
+    In vector form, (a_v, a_w)(b_v, b_w) = (a_w b_v + b_w a_v + a_v x b_v, a_w b_w - a_v . b_v): eight torch ops
+    (the CPU op census's count) with fused multiply-adds where the sixteen scalar products took 29, and each op is a
+    kernel on the GPU.
     """
     a_xyz, a_w = a[..., :3], a[..., 3:4]
     b_xyz, b_w = b[..., :3], b[..., 3:4]
