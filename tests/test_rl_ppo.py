@@ -33,10 +33,9 @@ def small_cfg(**kwargs) -> dict:
 def test_surrogate_couples_heads_to_advantages_by_beta(beta: float) -> None:
     """d(surrogate)/d(log-prob of head h) depends on the other group's advantage exactly through beta."""
     batch = 16
-    generator = torch.Generator().manual_seed(0)  # the same draw whichever tests ran before
     # log-ratios within +-0.1: inside the clip range (0.8, 1.2), where the surrogate is not flat
-    log_prob = (0.05 * torch.randn(batch, 2, generator=generator)).clamp(-0.1, 0.1).requires_grad_()
-    advantages = torch.randn(batch, 2, generator=generator, requires_grad=True)  # columns (A_loco, A_manip)
+    log_prob = (0.05 * torch.randn(batch, 2)).clamp(-0.1, 0.1).requires_grad_()
+    advantages = torch.randn(batch, 2, requires_grad=True)  # columns (A_loco, A_manip)
     loss = mixed_surrogate(log_prob, torch.zeros(batch, 2), advantages, beta, clip=0.2)
     (head_grad,) = torch.autograd.grad(loss, log_prob, create_graph=True)  # columns (legs, arm)
     ratio = log_prob.detach().exp()

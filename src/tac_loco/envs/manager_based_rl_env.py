@@ -202,8 +202,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
 
         Every manager hook acts on all envs and keeps its result where the mask is set, so an all-False mask
         changes no state. Returns the log (the curriculum's per-step states and the managers' episode means) and
-        the counts of the episode-based entries. ``resample_commands`` False leaves the new episodes' commands to
-        the step's ``command_manager.compute(env_mask)`` (no reset hook after the command manager's reads them).
+        the counts of the episode-based entries. The new episodes' commands are drawn after every reset hook (none
+        reads a command), or, with ``resample_commands`` False, by the step's ``command_manager.compute(env_mask)``.
         """
         count = env_mask.sum()
         log = dict(self.curriculum_manager.compute(env_mask))
@@ -212,10 +212,9 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self.state_cache.clear()  # the managers' resets below read the new state (the EE command starts from it)
         episode: dict[str, torch.Tensor] = {}
         for manager in self._reset_order:
-            if manager is self.command_manager:
-                episode.update(self.command_manager.reset(env_mask, resample=resample_commands))
-            else:
-                episode.update(manager.reset(env_mask))
+            episode.update(manager.reset(env_mask))
+        if resample_commands:
+            self.command_manager.resample(env_mask)
         self.episode_length_buf.masked_fill_(env_mask, 0)
         self.state_cache.clear()
         self._episode_keys = tuple(episode)

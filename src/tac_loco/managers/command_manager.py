@@ -77,8 +77,8 @@ class CommandManager(ManagerBase):
         return self.get_term(name).command
 
     def compute(self, reset_mask: torch.Tensor | None = None) -> None:
-        """Resample the envs whose timer ran out and those of ``reset_mask`` (N,) bool (envs that ``reset(...,
-        resample=False)`` started this step), in one masked draw; then advance every command by one step.
+        """Resample the envs whose timer ran out and those of ``reset_mask`` (N,) bool (the envs the step's reset
+        started), in one masked draw; then advance every command by one step.
 
         Without host checks (CUDA) every term resamples on every step, masked: the same work at every step, so the
         step can be captured as a CUDA graph (the timers count on the device, ``env.step_count``). Folding the reset
@@ -91,16 +91,12 @@ class CommandManager(ManagerBase):
                 self._resample(term, due_mask)
             term.invoke("update")
 
-    def reset(self, env_mask: torch.Tensor, resample: bool = True) -> dict[str, torch.Tensor]:
-        """Each command's episode metrics, then a fresh command for the envs of ``env_mask`` (term by term), or,
-        with ``resample`` False, none yet: the env step passes the mask on to ``compute``, which runs before anything
-        reads the commands again."""
-        log: dict[str, torch.Tensor] = {}
+    def resample(self, env_mask: torch.Tensor) -> None:
+        """Fresh commands (and timers) for the envs of ``env_mask``, term by term. ``reset`` (the base manager's)
+        only logs the ending episodes' metrics: the new commands come from here (a reset outside a step) or from
+        the step's ``compute(reset_mask)``."""
         for term in self._terms:
-            log |= self._reset_terms((term,), env_mask)
-            if resample:
-                self._resample(term, env_mask)
-        return log
+            self._resample(term, env_mask)
 
     def _resample(self, term: Term[CommandTermCfg], env_mask: torch.Tensor) -> None:
         """Timers count whole control steps, so they are exact and the reset step does not count."""
