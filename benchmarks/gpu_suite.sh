@@ -33,7 +33,8 @@
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
-# the default; true or false force it).
+# the default; true or false force it). UPDATE_BENCH (default "base tf32 16384") picks the other benchmarks: the
+# 4096-env one without it, with TF32 too, at 16384 envs.
 # PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
 # compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -55,12 +56,13 @@ EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
 UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
+UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -157,11 +159,13 @@ graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training 
   local tests_rc
   step update_tests 300 python -m pytest -q -x tests/test_rl_graph_update.py
   tests_rc=$LAST_RC
-  step update_base_train_4096 240 $train --num-envs 4096 --iterations 6
+  case " $UPDATE_BENCH " in *" base "*) step update_base_train_4096 240 $train --num-envs 4096 --iterations 6 ;; esac
   step update_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update
   if [ "$tests_rc" = 0 ] && [ "$LAST_RC" = 0 ]; then touch "$S/update.ok"; fi
-  step update_tf32_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update --tf32
-  step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update
+  case " $UPDATE_BENCH " in *" tf32 "*)
+    step update_tf32_train_4096 240 $train --num-envs 4096 --iterations 6 --cuda-graph-update --tf32 ;; esac
+  case " $UPDATE_BENCH " in *" 16384 "*)
+    step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update ;; esac
 }
 
 compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process, its tests,
