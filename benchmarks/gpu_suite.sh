@@ -29,7 +29,8 @@
 # PLAN=profile: the tactile env step's kernel profiles at 4096 envs, each its own process (physics_profile.py):
 # eager, with env.compile_managers, replayed as one CUDA graph, the physics alone's and the captured training
 # rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
-# slower inside the env's graph, and what the policy side adds to a rollout step.
+# slower inside the env's graph, and what the policy side adds to a rollout step. PROFILES (default "eager compiled
+# graph physics rollout") picks them.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
@@ -56,13 +57,14 @@ EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
 UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
+PROFILES=${PROFILES:-eager compiled graph physics rollout}  # PLAN=profile's, in order
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -146,11 +148,16 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
 profiles() {  # the env step's kernels eager / compiled / replayed, the physics alone's, the rollout's: one process each
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
   local profile="python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20"
-  step profile_env_eager 300 $profile --env
-  step profile_env_compiled 420 $profile --env --compile-managers
-  step profile_env_graph 300 $profile --env --cuda-graph
-  step profile_physics 300 $profile
-  step profile_rollout 300 $profile --rollout --steps 5
+  local name
+  for name in $PROFILES; do
+    case "$name" in
+      eager) step profile_env_eager 300 $profile --env ;;
+      compiled) step profile_env_compiled 420 $profile --env --compile-managers ;;
+      graph) step profile_env_graph 300 $profile --env --cuda-graph ;;
+      physics) step profile_physics 300 $profile ;;
+      rollout) step profile_rollout 300 $profile --rollout --steps 5 ;;
+    esac
+  done
 }
 
 graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training benchmark without and with it
@@ -454,7 +461,19 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
-  graph_override > /dev/null && update_override > /dev/null
+  check_words PROFILES "$PROFILES" "eager compiled graph physics rollout" \
+    && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" \
+    && graph_override > /dev/null && update_override > /dev/null
+}
+
+check_words() {  # check_words NAME "VALUE" "ALLOWED": each word of VALUE is one of ALLOWED, or fail naming it
+  local word
+  for word in $2; do
+    case " $3 " in
+      *" $word "*) ;;
+      *) echo "$1: unknown word '$word'; allowed: $3" >&2; return 2 ;;
+    esac
+  done
 }
 
 run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short runs), then the mark wait_for looks for

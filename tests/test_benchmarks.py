@@ -314,6 +314,21 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
     assert not (session / "repo").exists()
 
 
+@pytest.mark.parametrize(("setting", "value", "allowed"), [
+    ("PROFILES", "graph fizz", "eager compiled graph physics rollout"),
+    ("UPDATE_BENCH", "tf32 8192", "base tf32 16384"),
+])
+def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_path, setting: str, value: str,
+                                                                            allowed: str):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "profile update", setting: value}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    bad = value.split()[1]
+    assert result.returncode == 2 and f"{setting}: unknown word '{bad}'; allowed: {allowed}" in result.stderr
+    assert not (session / "repo").exists()
+
+
 @pytest.mark.parametrize(
     ("update_graph", "update_test_passed", "flag"),
     [("true", False, "true"), ("false", True, "false"), ("auto", True, "true"), ("auto", False, "false")],
