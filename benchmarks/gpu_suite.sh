@@ -62,9 +62,10 @@ UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
+EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES EVAL_BASE
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -292,7 +293,7 @@ schedule_total() {  # the iterations of schedule=short
 }
 
 evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper's protocol and the unseen scenarios
-  local task policy scenario name last
+  local task policy scenario scenarios name last
   last=$(($(schedule_total) - 1))
   for task in $TASKS; do
     if [ -d "$S/logs/$task/$RUN" ] && [ ! -f "$S/logs/$task/$RUN/model_$last.pt" ] && [ "${EVAL_UNFINISHED:-0}" != 1 ]; then
@@ -307,7 +308,8 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
       continue
     fi
     echo "$(date +%T) $task/$RUN: evaluating $policy" >> "$S/progress.txt"
-    for scenario in base $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac); do
+    scenarios="$([ "$EVAL_BASE" = 1 ] && echo base) $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac)"
+    for scenario in $scenarios; do
       name="eval_${task}_$scenario"
       mkdir -p "$S/eval/$name"
       step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
@@ -462,7 +464,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
     esac
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics rollout" \
-    && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" \
+    && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
     && graph_override > /dev/null && update_override > /dev/null
 }
 

@@ -317,6 +317,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
     ("PROFILES", "graph fizz", "eager compiled graph physics rollout"),
     ("UPDATE_BENCH", "tf32 8192", "base tf32 16384"),
+    ("EVAL_BASE", "0 yes", "0 1"),
 ])
 def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_path, setting: str, value: str,
                                                                             allowed: str):
@@ -406,6 +407,13 @@ def test_gpu_suite_evaluates_the_policy_a_repro_of_the_same_plan_exported(tmp_pa
     exported = session / "logs" / "no_task" / "r0" / "exported"
     assert f"no_task/r0: evaluating {exported / 'policy.pt'}" in (session / "progress.txt").read_text()
     assert '"step": "eval_no_task_base"' in (session / "results.jsonl").read_text()
+
+
+def test_gpu_suite_skips_the_base_evaluation_when_asked(tmp_path):
+    session = _evaluate_a_plan_export(tmp_path, final_checkpoint=True,
+                                      extra_env={"EVAL_BASE": "0", "GENERALISE": "no_task", "SCENARIOS": "push"})
+    steps = (session / "results.jsonl").read_text()
+    assert '"step": "eval_no_task_push"' in steps and "eval_no_task_base" not in steps
 
 
 @pytest.mark.parametrize("eval_unfinished", [False, True])
