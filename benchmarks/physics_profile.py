@@ -22,6 +22,11 @@ termination, reward and observation managers; compiled in the warm-up steps), to
 each env step with the actor's and critics' forward passes and the rollout storage), replayed ``--steps`` times;
 every per-step figure is per env step (a replay holds ``env_steps_per_replay`` of them), so its
 ``torch_kernel_ms_per_step`` against ``--env --cuda-graph``'s tells what the policy side adds to the env step.
+
+Every profile also says how long the GPU sat idle within the profiled steps (``idle_ms_per_step`` beside
+``busy_ms_per_step``), which activities it waited for (``idle_before``), and how many copies and memsets the steps
+hold: kernel time alone does not tell why a replayed step takes longer than its kernels. ``--trace PATH`` writes
+the profiled steps as a Chrome trace too, for a look at the timeline.
 """
 
 from __future__ import annotations
@@ -63,25 +68,74 @@ def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, t
     ]
 
 
-def _profile_graph(step: Callable[[], object], steps: int) -> tuple[dict[str, float], dict[str, int], float]:
-    """Kernel time (us) and launches by kernel name over ``steps`` calls of ``step``, and the Warp kernels' time."""
+def timeline(activities: list[tuple[str, float, float]], steps: int, top: int) -> dict:
+    """What the GPU did and did not do over ``steps`` env steps, from its activities ``(name, start_us, end_us)``
+    (kernels, copies, memsets; any order, any stream).
+
+    ``busy_ms_per_step`` is the union of the activities' spans, ``idle_ms_per_step`` the time between the first
+    start and the last end that no activity covers: on a replayed graph, the GPU waiting between dependent nodes.
+    Each idle stretch is charged to the activity that starts after it (what the GPU waited to run), grouped by name
+    in ``idle_before``, largest first; ``copies_per_step`` and ``memsets_per_step`` count the non-kernel nodes."""
+    spans = sorted((start, end, name) for name, start, end in activities)
+    idle_before: dict[str, float] = collections.defaultdict(float)
+    idle_count: dict[str, int] = collections.Counter()
+    busy = idle = 0.0
+    covered_to = spans[0][0] if spans else 0.0
+    for start, end, name in spans:
+        if start > covered_to:
+            idle += start - covered_to
+            idle_before[name] += start - covered_to
+            idle_count[name] += 1
+        busy += max(0.0, end - max(start, covered_to))
+        covered_to = max(covered_to, end)
+    kinds = collections.Counter(
+        "copy" if "memcpy" in name.lower() else "memset" if "memset" in name.lower() else "kernel"
+        for name, _, _ in activities
+    )
+    return {
+        "busy_ms_per_step": round(busy / steps / 1e3, 3),
+        "idle_ms_per_step": round(idle / steps / 1e3, 3),
+        "copies_per_step": round(kinds["copy"] / steps, 1),
+        "memsets_per_step": round(kinds["memset"] / steps, 1),
+        "idle_before": [
+            {
+                "activity": name,
+                "idle_us_per_step": round(us / steps, 2),
+                "waits_per_step": round(idle_count[name] / steps, 2),
+            }
+            for name, us in sorted(idle_before.items(), key=lambda item: -item[1])[:top]
+        ],
+    }
+
+
+def _profile_graph(
+    step: Callable[[], object], steps: int, trace: str | None = None
+) -> tuple[dict[str, float], dict[str, int], float, list[tuple[str, float, float]]]:
+    """Kernel time (us) and launches by kernel name over ``steps`` calls of ``step``, the Warp kernels' time, and
+    every GPU activity as ``(name, start_us, end_us)`` (for ``timeline``); ``trace`` also writes a Chrome trace."""
     from torch.profiler import ProfilerActivity, profile
 
     durations: dict[str, float] = collections.defaultdict(float)
     counts: dict[str, int] = collections.Counter()
     warp_us = 0.0
+    activities: list[tuple[str, float, float]] = []
     with profile(activities=[ProfilerActivity.CUDA]) as profiler:
         for _ in range(steps):
             step()
         torch.cuda.synchronize()
+    if trace:
+        profiler.export_chrome_trace(trace)
     for event in profiler.events():
-        if event.device_type == torch.autograd.DeviceType.CUDA and event.name and "memcpy" not in event.name.lower():
-            name = _kernel_name(event.name)
+        if event.device_type != torch.autograd.DeviceType.CUDA or not event.name:
+            continue
+        name = _kernel_name(event.name)
+        activities.append((name, event.time_range.start, event.time_range.end))
+        if "memcpy" not in event.name.lower():
             durations[name] += event.device_time
             counts[name] += 1
             if WARP_KERNEL.search(event.name) or WARP_HASH.search(event.name.split("(")[0]):
                 warp_us += event.device_time
-    return durations, counts, warp_us
+    return durations, counts, warp_us, activities
 
 
 def _profile_eager(sim) -> tuple[dict[str, float], dict[str, int]]:
@@ -109,6 +163,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--compile-managers", action="store_true", help="with --env: the env step with env.compile_managers"
     )
+    parser.add_argument("--trace", help="also write the profiled steps as a Chrome trace (JSON) to this path")
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
@@ -131,7 +186,7 @@ def main(argv: list[str] | None = None) -> dict:
             step()
         torch.cuda.synchronize()
         step_ms = (time.perf_counter() - start) / (args.steps * env_steps_per_call) * 1e3
-        durations, counts, warp_us = _profile_graph(step, args.steps)
+        durations, counts, warp_us, activities = _profile_graph(step, args.steps, args.trace)
         source, steps = f"torch.profiler over {name}", args.steps * env_steps_per_call
         if not durations and not (args.env or args.rollout):
             durations, counts = _profile_eager(sim)
@@ -152,6 +207,7 @@ def main(argv: list[str] | None = None) -> dict:
         "torch_kernel_ms_per_step": round(kernel_ms - warp_us / steps / 1e3, 3),
         "kernels_per_step": round(sum(counts.values()) / steps, 1),
         "top": _table(durations, counts, steps, args.top),
+        **timeline(activities, steps, args.top),
     }
     print(json.dumps(result), flush=True)
     print(f"physics profile: {kernel_ms:.2f} ms of kernels per step", file=sys.stderr)

@@ -64,6 +64,24 @@ def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv
     assert message in str(raised.value) + capsys.readouterr().err
 
 
+def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_it():
+    ms = 1000.0  # activity times are in us; two steps, the copy overlapping the first kernel
+    activities = [
+        ("k_a", 0.0, 4 * ms), ("Memcpy DtoD (Device -> Device)", 2 * ms, 5 * ms), ("Memset (Device)", 8 * ms, 9 * ms),
+        ("k_a", 10 * ms, 14 * ms), ("k_b", 20 * ms, 21 * ms),
+    ]
+    summary = load("physics_profile").timeline(activities, steps=2, top=5)
+    assert summary["busy_ms_per_step"] == (4 + 1 + 1 + 4 + 1) / 2
+    assert summary["idle_ms_per_step"] == (3 + 1 + 6) / 2
+    assert summary["idle_before"] == [
+        {"activity": "k_b", "idle_us_per_step": 3000.0, "waits_per_step": 0.5},
+        {"activity": "Memset (Device)", "idle_us_per_step": 1500.0, "waits_per_step": 0.5},
+        {"activity": "k_a", "idle_us_per_step": 500.0, "waits_per_step": 0.5},
+    ]
+    assert (summary["copies_per_step"], summary["memsets_per_step"]) == (0.5, 0.5)
+    assert load("physics_profile").timeline([], steps=1, top=5)["idle_ms_per_step"] == 0.0
+
+
 def test_env_benchmark_counts_the_kernel_launching_ops_of_the_masked_step():
     env_benchmark = load("env")
     x = torch.ones(4, 3)
