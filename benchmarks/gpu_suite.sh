@@ -29,8 +29,9 @@
 # PLAN=profile: the tactile env step's kernel profiles at 4096 envs, each its own process (physics_profile.py):
 # eager, with env.compile_managers, replayed as one CUDA graph, the physics alone's and the captured training
 # rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
-# slower inside the env's graph, and what the policy side adds to a rollout step. PROFILES (default "eager compiled
-# graph physics rollout") picks them.
+# slower inside the env's graph, and what the policy side adds to a rollout step; env_physics: the physics alone of
+# the env's simulation after warm-up steps. PROFILES (default "eager compiled graph physics env_physics rollout")
+# picks them.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
@@ -57,7 +58,7 @@ EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
 UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
-PROFILES=${PROFILES:-eager compiled graph physics rollout}  # PLAN=profile's, in order
+PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=profile's, in order
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -156,6 +157,7 @@ profiles() {  # the env step's kernels eager / compiled / replayed, the physics 
       compiled) step profile_env_compiled 420 $profile --env --compile-managers ;;
       graph) step profile_env_graph 300 $profile --env --cuda-graph ;;
       physics) step profile_physics 300 $profile ;;
+      env_physics) step profile_env_physics 300 $profile --env --env-physics ;;
       rollout) step profile_rollout 300 $profile --rollout --steps 5 ;;
     esac
   done
@@ -463,7 +465,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
-  check_words PROFILES "$PROFILES" "eager compiled graph physics rollout" \
+  check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
     && graph_override > /dev/null && update_override > /dev/null
 }

@@ -2,7 +2,7 @@
 
     python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
-        [--compile-managers]
+        [--compile-managers | --env-physics]
     python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
 
 The tactile task's scene (Go2 + WidowX 250s + object, 100 Hz taxel update) is built, its control step captured as
@@ -17,6 +17,10 @@ host (their launches); ``warp_kernel_ms_per_step`` and ``torch_kernel_ms_per_ste
 simulation's Warp kernels (named with Warp's module hash) and the managers' and policy-side torch kernels.
 ``--compile-managers`` profiles the env step with ``env.compile_managers`` (TorchInductor's kernels for the
 termination, reward and observation managers; compiled in the warm-up steps), to tell where their time goes.
+
+``--env --env-physics`` profiles the physics step alone (``sim.step()``, the Warp graph) of the env's simulation
+after 20 env steps: the same kernels as the physics alone, in the contacts of a standing robot holding its object
+rather than a fresh scene's, the physics that ``benchmarks/env.py``'s ``physics_env_steps_per_s`` times.
 
 ``--rollout`` profiles what training collects: the runner's captured rollout of ``--task`` (``train.cuda_graph``:
 each env step with the actor's and critics' forward passes and the rollout storage), replayed ``--steps`` times;
@@ -163,6 +167,11 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--compile-managers", action="store_true", help="with --env: the env step with env.compile_managers"
     )
+    parser.add_argument(
+        "--env-physics",
+        action="store_true",
+        help="with --env: the physics step alone of the env's simulation after warm-up env steps (its contacts)",
+    )
     parser.add_argument("--trace", help="also write the profiled steps as a Chrome trace (JSON) to this path")
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
@@ -173,6 +182,9 @@ def main(argv: list[str] | None = None) -> dict:
         parser.error("--rollout profiles the captured training rollout: pass it without --env and --cuda-graph")
     if args.compile_managers and not args.env:
         parser.error("--compile-managers profiles the env step: pass --env too")
+    if args.env_physics and (not args.env or args.cuda_graph or args.compile_managers):
+        parser.error("--env-physics profiles the env's physics step: pass --env, without --cuda-graph and "
+                     "--compile-managers")
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
@@ -193,7 +205,8 @@ def main(argv: list[str] | None = None) -> dict:
             source, steps, warp_us = "warp activity timer over one eager step", 1, sum(durations.values())
     kernel_ms = sum(durations.values()) / steps / 1e3
     result = {
-        "benchmark": "rollout_profile" if args.rollout else "env_profile" if args.env else "physics_profile",
+        "benchmark": "rollout_profile" if args.rollout else "env_physics_profile" if args.env_physics
+        else "env_profile" if args.env else "physics_profile",
         "device_name": torch.cuda.get_device_name(args.device),
         "num_envs": args.num_envs,
         "task": args.task if args.env or args.rollout else None,
@@ -234,6 +247,10 @@ def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str,
     if args.compile_managers:
         compile_managers(env)
     actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=args.device)
+    if args.env_physics:
+        for _ in range(20):
+            env.step(actions)
+        return env.sim, env.sim.step, "graph replays of the env's physics step (after 20 env steps)", 1
     if not args.cuda_graph:
         return env.sim, lambda: env.step(actions), "eager env steps", 1
     for _ in range(3):

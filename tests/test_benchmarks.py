@@ -56,6 +56,8 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
         (["--device", "cuda:0", "--compile-managers"], "--compile-managers profiles the env step: pass --env too"),
         (["--device", "cuda:0", "--cuda-graph"], "--cuda-graph profiles the env step: pass --env too"),
         (["--device", "cuda:0", "--rollout", "--env"], "pass it without --env and --cuda-graph"),
+        (["--device", "cuda:0", "--env-physics"], "--env-physics profiles the env's physics step: pass --env"),
+        (["--device", "cuda:0", "--env", "--env-physics", "--cuda-graph"], "without --cuda-graph"),
     ],
 )
 def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv, message, capsys):
@@ -333,7 +335,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
-    ("PROFILES", "graph fizz", "eager compiled graph physics rollout"),
+    ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout"),
     ("UPDATE_BENCH", "tf32 8192", "base tf32 16384"),
     ("EVAL_BASE", "0 yes", "0 1"),
 ])
