@@ -8,6 +8,7 @@ import pytest
 import torch
 from rsl_rl.algorithms import PPO
 from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.storage import RolloutStorage
 from test_rl_fake_env import FakeTwoGroupEnv
 
 from tac_loco.rl import TacLocoActor, mixed_surrogate, tac_loco_train_cfg
@@ -161,3 +162,34 @@ def test_value_heads_learn_their_own_returns() -> None:
     crossed = (values - target.flip(-1)).abs().mean(dim=0)
     assert (errors < 0.15).all(), errors
     assert (crossed > 0.8).all(), crossed
+
+
+def test_storage_keeps_each_transition_at_its_step_with_one_copy_per_dtype(monkeypatch) -> None:
+    runner = OnPolicyRunner(FakeTwoGroupEnv(num_envs=3), small_cfg(), None, "cpu")
+    st = runner.alg.storage
+    st.clear()
+    transitions = []
+    for _ in range(2):
+        transition = RolloutStorage.Transition()
+        transition.observations = runner.env.get_observations().apply(lambda x: torch.randn_like(x))
+        transition.actions = torch.randn_like(st.actions[0])
+        transition.rewards, transition.values = torch.randn(3, 2), torch.randn(3, 2)
+        transition.actions_log_prob = torch.randn(3, 2)
+        transition.dones = torch.tensor([True, False, True])
+        transition.distribution_params = (torch.randn_like(st.actions[0]), torch.rand_like(st.actions[0]))
+        transitions.append(transition)
+    calls: list[int] = []
+    original = torch._foreach_copy_
+    monkeypatch.setattr(torch, "_foreach_copy_", lambda dst, src: calls.append(len(dst)) or original(dst, src))
+    for transition in transitions:
+        st.add_transition(transition)
+    assert len(calls) == 2 * len({st.dones.dtype, torch.float32})  # float buffers, the dones' buffer
+    for step, transition in enumerate(transitions):
+        for key in st.observations.keys():  # noqa: SIM118 (a TensorDict iterates its keys only so)
+            assert torch.equal(st.observations[key][step], transition.observations[key]), key
+        assert torch.equal(st.actions[step], transition.actions) and torch.equal(st.values[step], transition.values)
+        assert torch.equal(st.rewards[step], transition.rewards)
+        assert torch.equal(st.actions_log_prob[step], transition.actions_log_prob)
+        assert st.dones[step].flatten().tolist() == [1, 0, 1]
+        for buffer, p in zip(st.distribution_params, transition.distribution_params, strict=True):
+            assert torch.equal(buffer[step], p)

@@ -12,6 +12,8 @@ import torch
 from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
+from tac_loco.utils.cuda_graph import copy_all
+
 
 class GroupRolloutStorage(RolloutStorage):
     """Feed-forward RL storage whose reward-side buffers carry ``num_groups`` columns."""
@@ -37,20 +39,26 @@ class GroupRolloutStorage(RolloutStorage):
         self.actions_log_prob = torch.zeros(shape, device=device)
 
     def add_transition(self, transition: RolloutStorage.Transition) -> None:
-        """Store one step; ``rewards``, ``values`` and ``actions_log_prob`` are (N, G)."""
+        """Store one step; ``rewards``, ``values`` and ``actions_log_prob`` are (N, G). The dozen copies run as one
+        ``torch._foreach_copy_`` per dtype (``copy_all``): in a captured rollout, a few kernels a step instead of a
+        copy node per buffer."""
         if self.step >= self.num_transitions_per_env:
             raise OverflowError("Rollout buffer overflow! You should call clear() before adding new transitions.")
-        self.observations[self.step].copy_(transition.observations)
-        self.actions[self.step].copy_(transition.actions)
-        self.rewards[self.step].copy_(transition.rewards)
-        self.dones[self.step].copy_(transition.dones.view(-1, 1))
-        self.values[self.step].copy_(transition.values)
-        self.actions_log_prob[self.step].copy_(transition.actions_log_prob)
         if self.distribution_params is None:
             self.distribution_params = tuple(
                 torch.zeros(self.num_transitions_per_env, *p.shape, device=self.device)
                 for p in transition.distribution_params
             )
-        for buffer, p in zip(self.distribution_params, transition.distribution_params, strict=True):
-            buffer[self.step].copy_(p)
+        step = self.step
+        keys = self.observations.keys(include_nested=True, leaves_only=True)
+        copy_all([
+            *((self.observations[key][step], transition.observations[key]) for key in keys),
+            (self.actions[step], transition.actions),
+            (self.rewards[step], transition.rewards),
+            (self.dones[step], transition.dones.view(-1, 1)),
+            (self.values[step], transition.values),
+            (self.actions_log_prob[step], transition.actions_log_prob),
+            *((buffer[step], p) for buffer, p in zip(self.distribution_params, transition.distribution_params,
+                                                        strict=True)),
+        ])
         self.step += 1

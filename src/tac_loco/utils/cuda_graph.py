@@ -59,12 +59,26 @@ def state_leaves(roots: Mapping[str, Any]) -> dict[str, StateLeaf]:
                                                                                         scalars=False)}
 
 
+def copy_all(pairs: list[tuple[torch.Tensor, torch.Tensor]]) -> None:
+    """``destination.copy_(source)`` for every ``(destination, source)`` pair, as one ``torch._foreach_copy_`` per
+    dtype and device: on CUDA a few multi-tensor kernels instead of one copy node per pair in a captured graph (the
+    env step restores about a hundred tensors a replay)."""
+    groups: dict[tuple[torch.dtype, torch.device], tuple[list[torch.Tensor], list[torch.Tensor]]] = {}
+    for destination, source in pairs:
+        destinations, sources = groups.setdefault((destination.dtype, destination.device), ([], []))
+        destinations.append(destination)
+        sources.append(source)
+    for destinations, sources in groups.values():
+        torch._foreach_copy_(destinations, sources)
+
+
 def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, StateLeaf]) -> list[str]:
     """Copy each tensor that replaced one of ``before`` into the old tensor and bind the old one again; returns the
     paths restored. Inside a capture the copies are part of the graph, so every replay ends with the state in the
     tensors the next replay reads. Paths that shared a tensor before and after (the env's per-key episode counts are
-    one tensor) cost one copy: each copy is a kernel of every replay."""
+    one tensor) cost one copy, and the copies run grouped by dtype (``copy_all``)."""
     restored = []
+    copies: list[tuple[torch.Tensor, torch.Tensor]] = []
     copied: set[tuple[int, int]] = set()
     for path, new in after.items():
         old = before.get(path)
@@ -80,9 +94,10 @@ def restore_rebound_state(before: Mapping[str, StateLeaf], after: Mapping[str, S
             raise RuntimeError(f"{path} was rebound inside a tuple, which cannot be restored after graph capture")
         if (id(old.tensor), id(new.tensor)) not in copied:
             copied.add((id(old.tensor), id(new.tensor)))
-            old.tensor.copy_(new.tensor)
+            copies.append((old.tensor, new.tensor))
         new.rebind(old.tensor)
         restored.append(path)
+    copy_all(copies)
     return restored
 
 
