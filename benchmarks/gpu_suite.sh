@@ -7,6 +7,9 @@
 #   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
 #   RUN=short_s0 bash benchmarks/gpu_suite.sh unpack FILES_AT   # here: what a call brought back, into the repository
 #
+# A start refuses while a plan still runs in $S; a start after a finished plan on the same machine continues each run
+# from that plan's newest checkpoint where it is ahead of the tree's (the tree is re-sent with each call, its
+# runs/ as of the last unpack here), so consecutive short plans need no unpack between them.
 # The plan outlives each device call (a call is at most 10 minutes; the machine stays while calls follow each
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
 # step; stderr goes to $S/log.txt. Collecting fills $OUT within one call's limits (8 files, 60 MiB), in order:
@@ -270,7 +273,7 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   total=$(schedule_total)
   for task in $TASKS; do
     resume=() left=$total
-    latest=$(ls "runs/$task/$RUN" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    latest=$(newest_checkpoint "runs/$task/$RUN")
     if [ -z "$latest" ] && ls "runs/$task/$RUN"/events.out.tfevents.* > /dev/null 2>&1; then
       # a finished run's final checkpoint leaves the tree (git history keeps it); a lost one must not restart at 0
       echo "$(date +%T) $task/$RUN: runs/$task/$RUN has event files but no checkpoint; not training it again" >> "$S/progress.txt"
@@ -389,7 +392,7 @@ collect() {  # $OUT within the limits, in this order: results and log, evaluatio
     [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$run_dir/train_stdout.log"
     tar -cf "$work/items/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
     offer "$work/items/$task.tar" || continue
-    latest=$(ls "$run_dir" | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1)
+    latest=$(newest_checkpoint "$run_dir")
     [ -n "$latest" ] || continue
     slim="$work/items/${task}_$latest"
     python -m tac_loco.rl.slim "$run_dir/$latest" "$slim" && in_parts "$slim" && offer "$slim"*
@@ -499,13 +502,41 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
   touch "$S/plan.done"
 }
 
+newest_checkpoint() {  # newest_checkpoint DIR: the model_<it>.pt of DIR with the highest iteration, or nothing
+  ls "$1" 2>/dev/null | grep -E '^model_[0-9]+\.pt$' | sort -t_ -k2 -n | tail -1
+}
+
+carry_checkpoints() {  # carry_checkpoints TO: an earlier plan's newest checkpoint of each run of this RUN, where it is
+  # ahead of the tree's runs/<task>/<RUN>/, into TO/<task>/ (a later start on the same machine continues from it)
+  local run_dir task theirs ours
+  for run_dir in "$S"/logs/*/"$RUN"; do
+    [ -d "$run_dir" ] || continue
+    task=$(basename "$(dirname "$run_dir")") theirs=$(newest_checkpoint "$run_dir") ours=$(newest_checkpoint "runs/$task/$RUN")
+    [ -n "$theirs" ] || continue
+    if [ -z "$ours" ] || [ "$(echo "$theirs" | tr -dc 0-9)" -gt "$(echo "$ours" | tr -dc 0-9)" ]; then
+      mkdir -p "$1/$task" && cp "$run_dir/$theirs" "$1/$task/"
+      echo "$(date +%T) $task/$RUN: continuing from the earlier plan's $theirs (the tree has ${ours:-none})" >&2
+    fi
+  done
+}
+
 case "${1:-}" in
   run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     check_plans || exit 2
+    if [ -f "$S/plan.out" ] && [ ! -f "$S/plan.done" ] && pgrep -f "gpu_suite.sh run" > /dev/null; then
+      echo "a plan is still running in $S: wait for it (gpu_suite.sh wait) or stop it (gpu_suite.sh stop) first" >&2
+      exit 2
+    fi
+    carried=$(mktemp -d) && carry_checkpoints "$carried"
     rm -rf "$S" && mkdir -p "$S/repo" && echo "$$" > "$S/call"
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
+    for task_dir in "$carried"/*/; do
+      [ -d "$task_dir" ] && mkdir -p "$S/repo/runs/$(basename "$task_dir")/$RUN" \
+        && mv "$task_dir"*.pt "$S/repo/runs/$(basename "$task_dir")/$RUN/"
+    done
+    rm -rf "$carried"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
       bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null &)
     wait_for "${2:-500}"; collect ;;

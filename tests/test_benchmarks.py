@@ -496,3 +496,45 @@ def test_device_tree_leaves_out_the_bulky_folders_but_the_kept_run_and_widens_ba
     refused = device_tree("narrow")
     assert refused.returncode == 2 and "uncommitted changes under runs" in refused.stderr
     assert (repo / "runs/b/r0/model_9.pt").read_bytes() == b"changed"
+
+
+def _fake_suite_repo(tmp_path: Path) -> Path:
+    """A tree with only what a plan of no training needs: the suite and the short schedule."""
+    repo = tmp_path / "repo"
+    (repo / "benchmarks").mkdir(parents=True)
+    (repo / "tasks" / "schedule").mkdir(parents=True)
+    shutil.copy(BENCHMARKS / "gpu_suite.sh", repo / "benchmarks")
+    shutil.copy(BENCHMARKS.parent / "tasks" / "schedule" / "short.yaml", repo / "tasks" / "schedule")
+    return repo
+
+
+def test_gpu_suite_start_continues_from_an_earlier_plans_newer_checkpoint(tmp_path):
+    repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
+    for root, task, iteration in [(repo / "runs", "ahead", 5), (session / "logs", "ahead", 9),
+                                  (repo / "runs", "behind", 4), (session / "logs", "behind", 3)]:
+        (root / task / "r0").mkdir(parents=True, exist_ok=True)
+        (root / task / "r0" / f"model_{iteration}.pt").write_bytes(b"")
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "TASKS": "none",
+           "RUN": "r0", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+    result = subprocess.run(["bash", "benchmarks/gpu_suite.sh", "start", "60"], check=True, env=env, cwd=repo,
+                            capture_output=True, text=True, timeout=120)
+    assert "ahead/r0: continuing from the earlier plan's model_9.pt (the tree has model_5.pt)" in result.stderr
+    plan_tree = session / "repo" / "runs"
+    assert sorted(p.name for p in (plan_tree / "ahead" / "r0").iterdir()) == ["model_5.pt", "model_9.pt"]
+    assert sorted(p.name for p in (plan_tree / "behind" / "r0").iterdir()) == ["model_4.pt"]
+    assert "plan done" in result.stdout
+
+
+def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
+    repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
+    session.mkdir()
+    (session / "plan.out").write_text("")
+    running = subprocess.Popen(["bash", "-c", 'exec -a "gpu_suite.sh run" sleep 60'])
+    try:
+        env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "RUN": "r0"}
+        result = subprocess.run(["bash", "benchmarks/gpu_suite.sh", "start", "0"], check=False, env=env, cwd=repo,
+                                capture_output=True, text=True, timeout=60)
+    finally:
+        running.kill()
+    assert result.returncode == 2 and f"a plan is still running in {session}" in result.stderr
+    assert (session / "plan.out").exists()
