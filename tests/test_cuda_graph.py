@@ -9,7 +9,7 @@ from tensordict import TensorDict
 from tac_loco.envs import rl_cfg
 from tac_loco.launch import make_task_env
 from tac_loco.rl.runner import TacLocoRunner
-from tac_loco.utils.cuda_graph import CapturedGraph, restore_rebound_state, state_leaves
+from tac_loco.utils.cuda_graph import CapturedGraph, copy_all, restore_rebound_state, state_leaves
 
 TASK = "TacLoco-Go2-WX250s-Tactile-v0"
 needs_cuda = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
@@ -66,6 +66,14 @@ def test_rebound_tensors_are_copied_back_in_one_call_per_dtype(monkeypatch):
     assert sorted(calls) == [1, 1, 2]  # float32 (x, y), bool, int64
     for key, tensor in old.items():
         assert holder[key] is tensor and torch.equal(tensor, fresh[key]), key
+
+
+def test_copies_between_state_that_swapped_run_in_order(monkeypatch):
+    """previous <- current, current <- fresh: one fused copy would read ``current`` while writing it."""
+    previous, current, fresh = torch.zeros(3), torch.ones(3), torch.full((3,), 2.0)
+    calls = _count_foreach_copies(monkeypatch)
+    copy_all([(previous, current), (current, fresh)])
+    assert calls == [] and previous.tolist() == [1.0] * 3 and current.tolist() == [2.0] * 3
 
 
 def test_rebound_tensor_of_another_shape_is_an_error_naming_its_path():

@@ -62,7 +62,14 @@ def state_leaves(roots: Mapping[str, Any]) -> dict[str, StateLeaf]:
 def copy_all(pairs: list[tuple[torch.Tensor, torch.Tensor]]) -> None:
     """``destination.copy_(source)`` for every ``(destination, source)`` pair, as one ``torch._foreach_copy_`` per
     dtype and device: on CUDA a few multi-tensor kernels instead of one copy node per pair in a captured graph (the
-    env step restores about a hundred tensors a replay)."""
+    env step restores about a hundred tensors a replay). Where a source shares memory with a destination (state
+    swapped between two attributes), the pairs are copied one after another in their order instead, since one
+    multi-tensor kernel would read and write that memory at once."""
+    written = {destination.untyped_storage().data_ptr() for destination, _ in pairs}
+    if any(source.untyped_storage().data_ptr() in written for _, source in pairs):
+        for destination, source in pairs:
+            destination.copy_(source)
+        return
     groups: dict[tuple[torch.dtype, torch.device], tuple[list[torch.Tensor], list[torch.Tensor]]] = {}
     for destination, source in pairs:
         destinations, sources = groups.setdefault((destination.dtype, destination.device), ([], []))
