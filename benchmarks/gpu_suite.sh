@@ -26,6 +26,9 @@
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # A task that a repro earlier in the plan trained but did not finish is not evaluated (EVAL_UNFINISHED=1 evaluates it).
+# PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
+# SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
+# mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -62,6 +65,7 @@ EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
 UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
 PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=profile's, in order
+SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:tolerance=1e-4 solver:solver=cg}
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -69,7 +73,7 @@ GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES EVAL_BASE
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES EVAL_BASE SWEEP
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -118,11 +122,25 @@ bench() {  # the benchmarks, before and after, the CUDA-only tests and the physi
     --warmup 2 --device cuda:0
   save_kernel_cache
   step cuda_tests 240 python -m pytest -q -x tests/test_rl_sync_free.py "tests/test_cuda.py::test_cuda_reset_and_randomisation_stay_on_device"
-  local option  # the physics sweep, each line beside the defaults of the same lease
-  for option in default tolerance=1e-4 solver=cg; do
-    step "sweep_${option/=/_}" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile \
-      $([ "$option" = default ] || echo --solver-option "$option")
+  sweep
+}
+
+sweep() {  # the physics sweep: benchmarks/physics.py (with the grasp's drift and hold) per SWEEP option, one process each
+  local option
+  for option in $SWEEP; do
+    step "sweep_$(echo "$option" | tr ':=.' '___')" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 \
+      --device cuda:0 --tactile $(sweep_flag "$option")
   done
+}
+
+sweep_flag() {  # sweep_flag OPTION: physics.py's flag for default, physics:FIELD=V, solver:KEY=V or mjw:KEY=V
+  case "$1" in
+    default) ;;
+    physics:*=*) echo "--physics ${1#physics:}" ;;
+    solver:*=*) echo "--solver-option ${1#solver:}" ;;
+    mjw:*=*) echo "--mjw-option ${1#mjw:}" ;;
+    *) return 2 ;;
+  esac
 }
 
 graph() {  # the captured CUDA graphs: their tests, then each benchmark eager and replayed
@@ -457,7 +475,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph profile update compile repro eval soak share"
+PLANS="plan bench graph profile update compile repro eval soak share sweep"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -470,7 +488,16 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && graph_override > /dev/null && update_override > /dev/null
+    && check_sweep && graph_override > /dev/null && update_override > /dev/null
+}
+
+check_sweep() {  # each SWEEP option names its kind, or the start fails naming it
+  local option
+  for option in $SWEEP; do
+    sweep_flag "$option" > /dev/null \
+      || { echo "SWEEP: bad option '$option'; allowed: default, physics:FIELD=VALUE, solver:KEY=VALUE, mjw:KEY=VALUE" >&2
+           return 2; }
+  done
 }
 
 check_words() {  # check_words NAME "VALUE" "ALLOWED": each word of VALUE is one of ALLOWED, or fail naming it
@@ -497,6 +524,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       eval) evaluations ;;
       soak) soak ;;
       share) share ;;
+      sweep) sweep ;;
     esac
   done
   touch "$S/plan.done"

@@ -320,7 +320,7 @@ def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, pl
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph profile update compile repro eval soak" in result.stderr
+    assert "allowed: plan bench graph profile update compile repro eval soak share sweep" in result.stderr
     assert not (session / "repo").exists()
 
 
@@ -347,6 +347,17 @@ def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_p
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     bad = value.split()[1]
     assert result.returncode == 2 and f"{setting}: unknown word '{bad}'; allowed: {allowed}" in result.stderr
+    assert not (session / "repo").exists()
+
+
+@pytest.mark.parametrize("option", ["tolerance=1e-4", "physics:iterations", "gpu:x=1"])
+def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path, option: str):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "sweep",
+           "SWEEP": f"default {option}"}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 2 and f"SWEEP: bad option '{option}'; allowed: default, physics:" in result.stderr
     assert not (session / "repo").exists()
 
 
@@ -538,3 +549,24 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
         running.kill()
     assert result.returncode == 2 and f"a plan is still running in {session}" in result.stderr
     assert (session / "plan.out").exists()
+
+
+def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp_path):
+    shim = tmp_path / "bin"
+    shim.mkdir()
+    (shim / "python").write_text('#!/bin/sh\necho \'{"args": "\'"$*"\'"}\'\n')
+    (shim / "python").chmod(0o755)
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "sweep",
+           "SWEEP": "default physics:iterations=5 solver:solver=cg mjw:broadphase=1",
+           "PATH": f"{shim}:{os.environ['PATH']}"}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
+                   capture_output=True, text=True, timeout=60)
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    base = "benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile"
+    assert rows == {
+        "sweep_default": base,
+        "sweep_physics_iterations_5": f"{base} --physics iterations=5",
+        "sweep_solver_solver_cg": f"{base} --solver-option solver=cg",
+        "sweep_mjw_broadphase_1": f"{base} --mjw-option broadphase=1",
+    }
