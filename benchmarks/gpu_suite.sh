@@ -37,7 +37,7 @@
 # rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
 # slower inside the env's graph, and what the policy side adds to a rollout step; env_physics: the physics alone of
 # the env's simulation after warm-up steps. PROFILES (default "eager compiled graph physics env_physics rollout")
-# picks them.
+# picks them, PROFILE_ENVS (default 4096) sets their env count.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
@@ -65,6 +65,7 @@ EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
 UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
 PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=profile's, in order
+PROFILE_ENVS=${PROFILE_ENVS:-4096}  # PLAN=profile's env count
 SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:tolerance=1e-4 solver:solver=cg}
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
@@ -73,7 +74,7 @@ GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES EVAL_BASE SWEEP
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE SWEEP
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -170,7 +171,7 @@ graph() {  # the captured CUDA graphs: their tests, then each benchmark eager an
 
 profiles() {  # the env step's kernels eager / compiled / replayed, the physics alone's, the rollout's: one process each
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
-  local profile="python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20"
+  local profile="python benchmarks/physics_profile.py --num-envs $PROFILE_ENVS --device cuda:0 --steps 20"
   local name
   for name in $PROFILES; do
     case "$name" in
@@ -488,7 +489,13 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_sweep && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_sweep && graph_override > /dev/null && update_override > /dev/null
+}
+
+check_profile_envs() {  # PROFILE_ENVS is an env count
+  [[ "$PROFILE_ENVS" =~ ^[1-9][0-9]*$ ]] && return 0
+  echo "PROFILE_ENVS=$PROFILE_ENVS: allowed a positive env count" >&2
+  return 2
 }
 
 check_sweep() {  # each SWEEP option names its kind, or the start fails naming it

@@ -361,6 +361,15 @@ def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path,
     assert not (session / "repo").exists()
 
 
+def test_gpu_suite_refuses_a_bad_profile_env_count_before_starting_anything(tmp_path):
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "profile", "PROFILE_ENVS": "16k"}
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 2 and "PROFILE_ENVS=16k: allowed a positive env count" in result.stderr
+    assert not (session / "repo").exists()
+
+
 @pytest.mark.parametrize(
     ("update_graph", "update_test_passed", "flag"),
     [("true", False, "true"), ("false", True, "false"), ("auto", True, "true"), ("auto", False, "false")],
