@@ -559,7 +559,7 @@ case "${1:-}" in
   run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     check_plans || exit 2
-    if [ -f "$S/plan.out" ] && [ ! -f "$S/plan.done" ] && pgrep -f "gpu_suite.sh run" > /dev/null; then
+    if [ -f "$S/plan.pid" ] && [ ! -f "$S/plan.done" ] && kill -0 "$(cat "$S/plan.pid")" 2> /dev/null; then
       echo "a plan is still running in $S: wait for it (gpu_suite.sh wait) or stop it (gpu_suite.sh stop) first" >&2
       exit 2
     fi
@@ -573,7 +573,7 @@ case "${1:-}" in
     done
     rm -rf "$carried"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
-      bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null &)
+      bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null & echo $! > "$S/plan.pid")
     wait_for "${2:-500}"; collect ;;
   wait) echo "$$" > "$S/call"; wait_for "${2:-500}"; collect ;;
   stop)

@@ -548,8 +548,8 @@ def test_gpu_suite_start_continues_from_an_earlier_plans_newer_checkpoint(tmp_pa
 def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
     repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
     session.mkdir()
-    (session / "plan.out").write_text("")
-    running = subprocess.Popen(["bash", "-c", 'exec -a "gpu_suite.sh run" sleep 60'])
+    running = subprocess.Popen(["sleep", "60"])
+    (session / "plan.pid").write_text(f"{running.pid}\n")
     try:
         env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "RUN": "r0"}
         result = subprocess.run(["bash", "benchmarks/gpu_suite.sh", "start", "0"], check=False, env=env, cwd=repo,
@@ -557,7 +557,7 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
     finally:
         running.kill()
     assert result.returncode == 2 and f"a plan is still running in {session}" in result.stderr
-    assert (session / "plan.out").exists()
+    assert (session / "plan.pid").exists()
 
 
 def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp_path):
