@@ -43,6 +43,8 @@
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
 # the default; true or false force it). UPDATE_BENCH (default "base tf32 16384") picks the other benchmarks: the
 # 4096-env one without it, with TF32 too, at 16384 envs.
+# PLAN=graphtests: only the CUDA tests of both graphs (the captured rollout and env step, the replayed update); when
+# they pass, a later repro of the plan trains with both (CUDA_GRAPH=auto and UPDATE_GRAPH=auto, the defaults).
 # PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
 # compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -183,6 +185,11 @@ profiles() {  # the env step's kernels eager / compiled / replayed, the physics 
       rollout) step profile_rollout 300 $profile --rollout --steps 5 ;;
     esac
   done
+}
+
+graph_tests() {  # the captured graphs' CUDA tests alone: when they pass, a later repro of the plan replays (auto)
+  step graph_tests 420 python -m pytest -q -x tests/test_cuda_graph.py tests/test_rl_graph_update.py
+  if [ "$LAST_RC" = 0 ]; then touch "$S/graph.ok" "$S/update.ok"; fi
 }
 
 graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training benchmark without and with it
@@ -476,7 +483,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph profile update compile repro eval soak share sweep"
+PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -524,6 +531,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       plan) bench; short_runs ;;
       bench) bench ;;
       graph) graph ;;
+      graphtests) graph_tests ;;
       profile) profiles ;;
       update) graphed_update ;;
       compile) compiled ;;

@@ -320,7 +320,7 @@ def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, pl
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph profile update compile repro eval soak share sweep" in result.stderr
+    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep" in result.stderr
     assert not (session / "repo").exists()
 
 
@@ -579,3 +579,18 @@ def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp
         "sweep_solver_solver_cg": f"{base} --solver-option solver=cg",
         "sweep_mjw_broadphase_1": f"{base} --mjw-option broadphase=1",
     }
+
+
+@pytest.mark.parametrize("tests_pass", [True, False])
+def test_gpu_suite_graph_tests_alone_decide_whether_a_repro_replays(tmp_path, tests_pass: bool):
+    shim = tmp_path / "bin"
+    shim.mkdir()
+    (shim / "python").write_text(f"#!/bin/sh\nexit {0 if tests_pass else 1}\n")
+    (shim / "python").chmod(0o755)
+    session = tmp_path / "session"
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graphtests",
+           "PATH": f"{shim}:{os.environ['PATH']}"}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
+                   capture_output=True, text=True, timeout=60)
+    assert (session / "graph.ok").exists() is tests_pass and (session / "update.ok").exists() is tests_pass
+    assert "tests/test_cuda_graph.py tests/test_rl_graph_update.py" in (session / "log.txt").read_text()
