@@ -18,3 +18,12 @@ def _seeded_random_state() -> None:
     torch.manual_seed(0)
     np.random.seed(0)
     random.seed(0)
+
+
+@pytest.fixture
+def foreach_copy_calls(monkeypatch) -> list[int]:
+    """The list length of every ``torch._foreach_copy_`` call the test makes (``copy_all`` groups copies so)."""
+    calls: list[int] = []
+    original = torch._foreach_copy_
+    monkeypatch.setattr(torch, "_foreach_copy_", lambda dst, src: calls.append(len(dst)) or original(dst, src))
+    return calls

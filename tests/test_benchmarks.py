@@ -313,25 +313,27 @@ def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back
     assert "tac_loco_model_10.pt is incomplete" in result.stderr
 
 
-@pytest.mark.parametrize(("plan", "bad"), [("bogus", "'bogus'"), ("bench repro evals", "'evals'")])
-def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
+def _refused_start(tmp_path: Path, **settings: str) -> subprocess.CompletedProcess:
+    """``gpu_suite.sh start 0`` with ``settings`` in its environment; asserts it exited 2 before making its tree."""
     session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": plan}
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), **settings}
     result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    assert result.returncode == 2 and f"unknown plan {bad}" in result.stderr
+    assert result.returncode == 2 and not (session / "repo").exists()
+    return result
+
+
+@pytest.mark.parametrize(("plan", "bad"), [("bogus", "'bogus'"), ("bench repro evals", "'evals'")])
+def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
+    result = _refused_start(tmp_path, PLAN=plan)
+    assert f"unknown plan {bad}" in result.stderr
     assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep" in result.stderr
-    assert not (session / "repo").exists()
 
 
 @pytest.mark.parametrize("setting", ["CUDA_GRAPH", "UPDATE_GRAPH"])
 def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp_path, setting: str):
-    session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graph repro", setting: "yes"}
-    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
-                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    assert result.returncode == 2 and f"{setting}=yes: allowed auto, true, false" in result.stderr
-    assert not (session / "repo").exists()
+    result = _refused_start(tmp_path, PLAN="graph repro", **{setting: "yes"})
+    assert f"{setting}=yes: allowed auto, true, false" in result.stderr
 
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
@@ -341,33 +343,19 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 ])
 def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_path, setting: str, value: str,
                                                                             allowed: str):
-    session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "profile update", setting: value}
-    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
-                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    bad = value.split()[1]
-    assert result.returncode == 2 and f"{setting}: unknown word '{bad}'; allowed: {allowed}" in result.stderr
-    assert not (session / "repo").exists()
+    result = _refused_start(tmp_path, PLAN="profile update", **{setting: value})
+    assert f"{setting}: unknown word '{value.split()[1]}'; allowed: {allowed}" in result.stderr
 
 
 @pytest.mark.parametrize("option", ["tolerance=1e-4", "physics:iterations", "gpu:x=1"])
 def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path, option: str):
-    session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "sweep",
-           "SWEEP": f"default {option}"}
-    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
-                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    assert result.returncode == 2 and f"SWEEP: bad option '{option}'; allowed: default, physics:" in result.stderr
-    assert not (session / "repo").exists()
+    result = _refused_start(tmp_path, PLAN="sweep", SWEEP=f"default {option}")
+    assert f"SWEEP: bad option '{option}'; allowed: default, physics:" in result.stderr
 
 
 def test_gpu_suite_refuses_a_bad_profile_env_count_before_starting_anything(tmp_path):
-    session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "profile", "PROFILE_ENVS": "16k"}
-    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "start", "0"], check=False, env=env,
-                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
-    assert result.returncode == 2 and "PROFILE_ENVS=16k: allowed a positive env count" in result.stderr
-    assert not (session / "repo").exists()
+    result = _refused_start(tmp_path, PLAN="profile", PROFILE_ENVS="16k")
+    assert "PROFILE_ENVS=16k: allowed a positive env count" in result.stderr
 
 
 @pytest.mark.parametrize(
@@ -560,17 +548,24 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
     assert (session / "plan.pid").exists()
 
 
-def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp_path):
+def _run_with_python_shim(tmp_path: Path, script: str, **settings: str) -> Path:
+    """``gpu_suite.sh run`` with ``settings``, every ``python`` it calls replaced by the shell line ``script``;
+    returns the session folder."""
     shim = tmp_path / "bin"
     shim.mkdir()
-    (shim / "python").write_text('#!/bin/sh\necho \'{"args": "\'"$*"\'"}\'\n')
+    (shim / "python").write_text(f"#!/bin/sh\n{script}\n")
     (shim / "python").chmod(0o755)
     session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "sweep",
-           "SWEEP": "default physics:iterations=5 solver:solver=cg mjw:broadphase=1",
-           "PATH": f"{shim}:{os.environ['PATH']}"}
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PATH": f"{shim}:{os.environ['PATH']}",
+           **settings}
     subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
                    capture_output=True, text=True, timeout=60)
+    return session
+
+
+def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="sweep",
+                                    SWEEP="default physics:iterations=5 solver:solver=cg mjw:broadphase=1")
     rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
     base = "benchmarks/physics.py --num-envs 4096 --steps 100 --device cuda:0 --tactile"
     assert rows == {
@@ -583,14 +578,6 @@ def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp
 
 @pytest.mark.parametrize("tests_pass", [True, False])
 def test_gpu_suite_graph_tests_alone_decide_whether_a_repro_replays(tmp_path, tests_pass: bool):
-    shim = tmp_path / "bin"
-    shim.mkdir()
-    (shim / "python").write_text(f"#!/bin/sh\nexit {0 if tests_pass else 1}\n")
-    (shim / "python").chmod(0o755)
-    session = tmp_path / "session"
-    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "graphtests",
-           "PATH": f"{shim}:{os.environ['PATH']}"}
-    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=BENCHMARKS.parent,
-                   capture_output=True, text=True, timeout=60)
+    session = _run_with_python_shim(tmp_path, f"exit {0 if tests_pass else 1}", PLAN="graphtests")
     assert (session / "graph.ok").exists() is tests_pass and (session / "update.ok").exists() is tests_pass
     assert "tests/test_cuda_graph.py tests/test_rl_graph_update.py" in (session / "log.txt").read_text()

@@ -33,27 +33,18 @@ def test_rebound_tensors_are_copied_back_into_the_captured_ones():
     assert holder["kept"] is kept and kept.item() == 2.0
 
 
-def _count_foreach_copies(monkeypatch) -> list[int]:
-    """Patches ``torch._foreach_copy_`` to record the length of each call's list."""
-    calls: list[int] = []
-    original = torch._foreach_copy_
-    monkeypatch.setattr(torch, "_foreach_copy_", lambda dst, src: calls.append(len(dst)) or original(dst, src))
-    return calls
-
-
-def test_paths_sharing_a_rebound_tensor_are_restored_with_one_copy(monkeypatch):
+def test_paths_sharing_a_rebound_tensor_are_restored_with_one_copy(foreach_copy_calls):
     shared = torch.zeros(())
     holder = {"counts": {"a": shared, "b": shared, "c": shared}}
     before = state_leaves({"h": holder})
     fresh = torch.tensor(4.0)
     holder["counts"] = dict.fromkeys("abc", fresh)
-    calls = _count_foreach_copies(monkeypatch)
     restored = restore_rebound_state(before, state_leaves({"h": holder}))
-    assert sorted(restored) == ["h.counts.a", "h.counts.b", "h.counts.c"] and calls == [1]
+    assert sorted(restored) == ["h.counts.a", "h.counts.b", "h.counts.c"] and foreach_copy_calls == [1]
     assert all(holder["counts"][key] is shared for key in "abc") and shared.item() == 4.0
 
 
-def test_rebound_tensors_are_copied_back_in_one_call_per_dtype(monkeypatch):
+def test_rebound_tensors_are_copied_back_in_one_call_per_dtype(foreach_copy_calls):
     holder = {"x": torch.zeros(2), "y": torch.zeros(3, 2), "done": torch.zeros(2, dtype=torch.bool),
               "steps": torch.zeros(2, dtype=torch.long)}
     old = dict(holder)
@@ -61,19 +52,17 @@ def test_rebound_tensors_are_copied_back_in_one_call_per_dtype(monkeypatch):
     fresh = {"x": torch.ones(2), "y": torch.full((3, 2), 2.0).t().contiguous().t(),  # a non-contiguous source
              "done": torch.ones(2, dtype=torch.bool), "steps": torch.full((2,), 7)}
     holder.update(fresh)
-    calls = _count_foreach_copies(monkeypatch)
     restore_rebound_state(before, state_leaves({"h": holder}))
-    assert sorted(calls) == [1, 1, 2]  # float32 (x, y), bool, int64
+    assert sorted(foreach_copy_calls) == [1, 1, 2]  # float32 (x, y), bool, int64
     for key, tensor in old.items():
         assert holder[key] is tensor and torch.equal(tensor, fresh[key]), key
 
 
-def test_copies_between_state_that_swapped_run_in_order(monkeypatch):
+def test_copies_between_state_that_swapped_run_in_order(foreach_copy_calls):
     """previous <- current, current <- fresh: one fused copy would read ``current`` while writing it."""
     previous, current, fresh = torch.zeros(3), torch.ones(3), torch.full((3,), 2.0)
-    calls = _count_foreach_copies(monkeypatch)
     copy_all([(previous, current), (current, fresh)])
-    assert calls == [] and previous.tolist() == [1.0] * 3 and current.tolist() == [2.0] * 3
+    assert foreach_copy_calls == [] and previous.tolist() == [1.0] * 3 and current.tolist() == [2.0] * 3
 
 
 def test_rebound_tensor_of_another_shape_is_an_error_naming_its_path():

@@ -164,7 +164,7 @@ def test_value_heads_learn_their_own_returns() -> None:
     assert (crossed > 0.8).all(), crossed
 
 
-def test_storage_keeps_each_transition_at_its_step_with_one_copy_per_dtype(monkeypatch) -> None:
+def test_storage_keeps_each_transition_at_its_step_with_one_copy_per_dtype(foreach_copy_calls) -> None:
     runner = OnPolicyRunner(FakeTwoGroupEnv(num_envs=3), small_cfg(), None, "cpu")
     st = runner.alg.storage
     st.clear()
@@ -178,12 +178,10 @@ def test_storage_keeps_each_transition_at_its_step_with_one_copy_per_dtype(monke
         transition.dones = torch.tensor([True, False, True])
         transition.distribution_params = (torch.randn_like(st.actions[0]), torch.rand_like(st.actions[0]))
         transitions.append(transition)
-    calls: list[int] = []
-    original = torch._foreach_copy_
-    monkeypatch.setattr(torch, "_foreach_copy_", lambda dst, src: calls.append(len(dst)) or original(dst, src))
+    foreach_copy_calls.clear()  # only the stored transitions' copies
     for transition in transitions:
         st.add_transition(transition)
-    assert len(calls) == 2 * len({st.dones.dtype, torch.float32})  # float buffers, the dones' buffer
+    assert len(foreach_copy_calls) == 2 * len({st.dones.dtype, torch.float32})  # float buffers, the dones' buffer
     for step, transition in enumerate(transitions):
         for key in st.observations.keys():  # noqa: SIM118 (a TensorDict iterates its keys only so)
             assert torch.equal(st.observations[key][step], transition.observations[key]), key
