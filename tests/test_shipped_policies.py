@@ -14,9 +14,9 @@ REPO = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((REPO / "policies").glob("*/policy.pt"))
 TASK_IDS = task_file_ids(REPO / "tasks" / "task")
 """``task=`` name -> registered id, from the Hydra config group."""
-EE_TRACKING_TASKS = {"tac_loco"}
-"""Variants whose shipped policy learnt the EE motion; the proprio-only run ended at 22 % success, most of its
-failures in the EE tracking (docs/results.md), so for it only the walking is checked."""
+EE_TRACKING_TASKS = {"tac_loco", "tac_loco_no_force_reward"}
+"""Variants whose shipped policy learnt the EE motion (97.2 % and 99.1 % success); the proprio-only run ended at
+22 % success, most of its failures in the EE tracking (docs/results.md), so for it only the walking is checked."""
 
 
 def mean_tracking_errors(task: str, policy_name: str, steps: int = 60) -> tuple[dict[str, float], bool]:
@@ -36,7 +36,8 @@ def mean_tracking_errors(task: str, policy_name: str, steps: int = 60) -> tuple[
 
 
 def test_policies_are_shipped():
-    assert [path.parent.name for path in SHIPPED] == ["tac_loco", "tac_loco_proprio"], SHIPPED
+    names = [path.parent.name for path in SHIPPED]
+    assert names == ["tac_loco", "tac_loco_no_force_reward", "tac_loco_proprio"], SHIPPED
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[path.parent.name for path in SHIPPED])
@@ -47,7 +48,9 @@ def test_a_shipped_policy_tracks_its_commands_on_the_cpu(path: Path):
     standing, _ = mean_tracking_errors(task, "zero")
     assert finite
     walk = trained["lin_vel_error_mps"], standing["lin_vel_error_mps"]
-    assert walk[0] < 0.25 * walk[1], walk  # measured: 0.023 (tac_loco), 0.016 (proprio) against 0.517 m/s
+    # measured: 0.023 (tac_loco), 0.024 (no_force_reward), 0.016 (proprio) against 0.517 m/s
+    assert walk[0] < 0.25 * walk[1], walk
     if task in EE_TRACKING_TASKS:
         reach = trained["ee_position_error_m"], standing["ee_position_error_m"]
-        assert reach[0] < 0.02 and reach[0] < 0.25 * reach[1], reach  # measured: 0.008 m against 0.092 m
+        # measured: 0.008 m (tac_loco), 0.005 m (no_force_reward) against 0.092 m
+        assert reach[0] < 0.02 and reach[0] < 0.25 * reach[1], reach
