@@ -20,6 +20,8 @@ With ``--compile-managers``, ``compiled_env_steps_per_s`` times the env step aga
 termination, reward and observation managers (``tac_loco.envs.compiled_managers``), in the same process after the
 eager loops (``compile_s``: the warm-up that compiles them; ``compiled_physics_share`` as above); a replayed graph,
 timed last, then captures the compiled step.
+``--physics FIELD=VALUE`` (repeatable) sets a ``PhysicsCfg`` field of the task's scene before it is built, e.g.
+``iterations=5`` for the solver's iteration cap (``benchmarks/solver_iterations.py`` says why that cap matters).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.envs.compiled_managers import compile_managers
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.tasks import STAND_TASK_ID
+from tac_loco.utils.assignments import assign_fields
 from tac_loco.utils.cuda_graph import CapturedGraph
 
 
@@ -140,15 +143,25 @@ def main(argv: list[str] | None = None) -> dict:
                         help="also time the env step with its pure-torch managers compiled (torch.compile)")
     parser.add_argument("--op-census", type=int, default=0, metavar="TOP",
                         help="also list the TOP tac_loco functions that dispatch the most of the step's torch ops")
+    parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
+                        help="set a PhysicsCfg field of the task's scene (e.g. iterations=5)")
     args = parser.parse_args(argv)
     if args.op_census < 0:
         parser.error(f"--op-census must be >= 0 (0: no census), got {args.op_census}")
     if args.cuda_graph and not args.device.startswith("cuda"):
         parser.error(f"--cuda-graph needs a CUDA --device, got {args.device!r}")
 
+    physics_fields: dict = {}
+
+    def set_physics(cfg) -> None:
+        try:
+            physics_fields.update(assign_fields(cfg.scene.physics, args.physics, "--physics"))
+        except ValueError as error:
+            parser.error(str(error))
+
     with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
-        env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device)
+        env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device, cfg_transform=set_physics)
         assert isinstance(env, ManagerBasedRlEnv)  # registered unwrapped (tac_loco.envs.register_task)
         build_s = time.perf_counter() - start
         torch.manual_seed(0)
@@ -168,6 +181,7 @@ def main(argv: list[str] | None = None) -> dict:
             graph_s = _timed(graphed, args.steps, args.device)
     result = {
         "task": args.task,
+        "physics": physics_fields,
         "num_envs": args.num_envs,
         "device": args.device,
         "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",

@@ -29,6 +29,11 @@
 # PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
 # SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
 # mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
+# PLAN=solver: the solver's iteration cap in the env itself, per SOLVER_SWEEP option (default, physics:FIELD=VALUE;
+# default "default physics:iterations=5 physics:iterations=7"): benchmarks/solver_iterations.py (how many iterations
+# the worlds take under policies/tac_loco, so how long the GPU's capture_while loop runs), benchmarks/env.py
+# --cuda-graph (the replayed env step's speed) and, but for default, evaluate.py of policies/tac_loco with the option
+# (EPISODES rollouts; eval.tar as results/<RUN>/solver_<option>/): whether the cap's speed costs any grasps.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -44,7 +49,8 @@
 # the default; true or false force it). UPDATE_BENCH (default "base tf32 16384") picks the other benchmarks: the
 # 4096-env one without it, with TF32 too, at 16384 envs.
 # PLAN=graphtests: only the CUDA tests of both graphs (the captured rollout and env step, the replayed update); when
-# they pass, a later repro of the plan trains with both (CUDA_GRAPH=auto and UPDATE_GRAPH=auto, the defaults).
+# they pass, a later repro of the plan, or of a later plan started on the same machine, trains with both
+# (CUDA_GRAPH=auto and UPDATE_GRAPH=auto, the defaults).
 # PLAN=compile: env.compile_managers (torch.compile of the pure-torch managers): its tests, benchmarks/env.py eager,
 # compiled and compiled-and-replayed in one process, graphed training at 4096 envs without and with it, and at 16384.
 # PLAN=graph: the captured CUDA graphs (tac_loco.utils.cuda_graph): their CUDA tests, then env.py --cuda-graph
@@ -69,6 +75,7 @@ UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
 PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=profile's, in order
 PROFILE_ENVS=${PROFILE_ENVS:-4096}  # PLAN=profile's env count
 SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:tolerance=1e-4 solver:solver=cg}
+SOLVER_SWEEP=${SOLVER_SWEEP:-default physics:iterations=5 physics:iterations=7}  # PLAN=solver's options
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -76,7 +83,7 @@ GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE SWEEP
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE SWEEP SOLVER_SWEEP
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -133,6 +140,23 @@ sweep() {  # the physics sweep: benchmarks/physics.py (with the grasp's drift an
   for option in $SWEEP; do
     step "sweep_$(echo "$option" | tr ':=.' '___')" 150 python benchmarks/physics.py --num-envs 4096 --steps 100 \
       --device cuda:0 --tactile $(sweep_flag "$option")
+  done
+}
+
+solver_sweep() {  # per SOLVER_SWEEP option: the solver's iteration counts under the shipped tac_loco policy, the
+  # replayed env step's speed and, for an option other than default, that policy's EPISODES evaluation under it
+  local option tag flag
+  for option in $SOLVER_SWEEP; do
+    tag=$(echo "$option" | tr ':=.' '___') && flag=$(sweep_flag "$option")
+    step "solver_$tag" 200 python benchmarks/solver_iterations.py --num-envs 4096 --device cuda:0 --steps 100 \
+      --warmup 50 $flag
+    step "solver_env_$tag" 200 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
+      --cuda-graph $flag
+    [ "$option" = default ] && continue
+    mkdir -p "$S/eval/solver_$tag"
+    step "solver_eval_$tag" $(limit "$EVAL_MIN" 60) python evaluate.py task=tac_loco \
+      eval.policy=policies/tac_loco/policy.pt eval.episodes="$EPISODES" eval.out="$S/eval/solver_$tag/summary.json" \
+      eval.plots_dir="$S/eval/solver_$tag" "env.scene.physics.${option#physics:}"
   done
 }
 
@@ -221,7 +245,7 @@ compiled() {  # env.compile_managers: the env step eager / compiled / compiled a
     --device cuda:0 --cuda-graph --compile-managers
 }
 
-graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when this plan's graph steps passed
+graph_override() {  # repro's train.cuda_graph; auto: true once graph tests passed on this machine (graph.ok)
   case "$CUDA_GRAPH" in
     true) echo "train.cuda_graph=true" ;;
     false) echo "train.cuda_graph=false" ;;
@@ -230,7 +254,7 @@ graph_override() {  # repro's train.cuda_graph: CUDA_GRAPH=auto means true when 
   esac
 }
 
-update_override() {  # repro's train.cuda_graph_update: UPDATE_GRAPH=auto: true when this plan's update steps passed
+update_override() {  # repro's train.cuda_graph_update; auto: true once update tests passed here (update.ok)
   case "$UPDATE_GRAPH" in
     true) echo "train.cuda_graph_update=true" ;;
     false) echo "train.cuda_graph_update=false" ;;
@@ -483,7 +507,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep"
+PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep solver"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -496,7 +520,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_profile_envs && check_sweep && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_sweep && check_solver_sweep && graph_override > /dev/null && update_override > /dev/null
 }
 
 check_profile_envs() {  # PROFILE_ENVS is an env count
@@ -511,6 +535,16 @@ check_sweep() {  # each SWEEP option names its kind, or the start fails naming i
     sweep_flag "$option" > /dev/null \
       || { echo "SWEEP: bad option '$option'; allowed: default, physics:FIELD=VALUE, solver:KEY=VALUE, mjw:KEY=VALUE" >&2
            return 2; }
+  done
+}
+
+check_solver_sweep() {  # each SOLVER_SWEEP option is default or physics:FIELD=VALUE (the env's scene takes no other)
+  local option
+  for option in $SOLVER_SWEEP; do
+    case "$option" in
+      default | physics:*=*) ;;
+      *) echo "SOLVER_SWEEP: bad option '$option'; allowed: default, physics:FIELD=VALUE" >&2; return 2 ;;
+    esac
   done
 }
 
@@ -540,6 +574,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       soak) soak ;;
       share) share ;;
       sweep) sweep ;;
+      solver) solver_sweep ;;
     esac
   done
   touch "$S/plan.done"
@@ -563,6 +598,15 @@ carry_checkpoints() {  # carry_checkpoints TO: an earlier plan's newest checkpoi
   done
 }
 
+carry_graph_markers() {  # an earlier plan's passed graph tests (graph.ok, update.ok) hold for the later plans of the
+  # same machine: CUDA_GRAPH=auto and UPDATE_GRAPH=auto keep replaying without the tests run again in each plan
+  local marker
+  for marker in graph.ok update.ok; do
+    [ -f "$S/$marker" ] || continue
+    cp "$S/$marker" "$1/" && echo "$(date +%T) $marker: the graph tests passed in an earlier plan on this machine" >&2
+  done
+}
+
 case "${1:-}" in
   run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
@@ -571,8 +615,9 @@ case "${1:-}" in
       echo "a plan is still running in $S: wait for it (gpu_suite.sh wait) or stop it (gpu_suite.sh stop) first" >&2
       exit 2
     fi
-    carried=$(mktemp -d) && carry_checkpoints "$carried"
+    carried=$(mktemp -d) && carry_checkpoints "$carried" && carry_graph_markers "$carried"
     rm -rf "$S" && mkdir -p "$S/repo" && echo "$$" > "$S/call"
+    mv "$carried"/*.ok "$S"/ 2> /dev/null
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
     for task_dir in "$carried"/*/; do

@@ -38,10 +38,16 @@ def main(argv: list[str] | None = None) -> dict:
 
     from tac_loco.robots.entities import go2_wx250s_scene_cfg
     from tac_loco.sim import ObjectCfg, PhysicsCfg, Simulation
+    from tac_loco.utils.assignments import assign_fields, parse_assignment
 
     wp.config.log_level = wp.LOG_WARNING
-    physics = _physics_cfg(PhysicsCfg(use_graph=not args.no_graph), args.physics)
-    physics.solver_options = dict(_parse_assignment(item) for item in args.solver_option)
+    physics = PhysicsCfg(use_graph=not args.no_graph)
+    try:
+        physics_fields = assign_fields(physics, args.physics, "--physics")
+        physics.solver_options = dict(map(parse_assignment, args.solver_option))
+        mjw_options = dict(map(parse_assignment, args.mjw_option))
+    except ValueError as error:
+        raise SystemExit(str(error)) from error
     cfg = go2_wx250s_scene_cfg(
         tactile=args.tactile,
         num_envs=args.num_envs,
@@ -51,7 +57,7 @@ def main(argv: list[str] | None = None) -> dict:
     )
     start = time.perf_counter()
     sim = Simulation(cfg)
-    for key, value in map(_parse_assignment, args.mjw_option):
+    for key, value in mjw_options.items():
         if not hasattr(sim.solver.mjw_model.opt, key):
             raise SystemExit(f"--mjw-option {key!r} is not a field of mujoco_warp's Option")
         setattr(sim.solver.mjw_model.opt, key, value)
@@ -94,32 +100,12 @@ def main(argv: list[str] | None = None) -> dict:
         "grasp_drift_mm": round(1000.0 * float((final_distance - grasp_distance).abs().max()), 3),
         "held_fraction": round(float((final_distance < 0.05).float().mean()), 4),
         "gpu_memory_gb": _gpu_memory_gb(args.device),
-        "physics": {item.split("=", 1)[0]: _parse_assignment(item)[1] for item in args.physics},
+        "physics": physics_fields,
         "solver_options": physics.solver_options,
-        "mjw_options": dict(_parse_assignment(item) for item in args.mjw_option),
+        "mjw_options": mjw_options,
     }
     print(json.dumps(result), flush=True)
     return result
-
-
-def _parse_assignment(item: str) -> tuple[str, object]:
-    """``KEY=VALUE`` with VALUE read as JSON (numbers, true/false, lists) or else kept as a string."""
-    if "=" not in item:
-        raise SystemExit(f"{item!r} is not KEY=VALUE")
-    key, text = item.split("=", 1)
-    try:
-        return key, json.loads(text)
-    except json.JSONDecodeError:
-        return key, text
-
-
-def _physics_cfg(cfg, assignments: list[str]):
-    fields = set(vars(cfg))
-    for key, value in map(_parse_assignment, assignments):
-        if key not in fields:
-            raise SystemExit(f"--physics {key!r} is not a PhysicsCfg field; allowed: {sorted(fields)}")
-        setattr(cfg, key, value)
-    return cfg
 
 
 def _grasp_distance(sim) -> torch.Tensor:

@@ -49,6 +49,25 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     assert keys <= set(result) and result["env_steps_per_s"] > 0
 
 
+def test_solver_iterations_counts_every_world_within_the_cap_the_physics_option_sets(capsys):
+    result = load("solver_iterations").main(["--num-envs", "2", "--steps", "3", "--warmup", "1", "--device", "cpu",
+                                             "--physics", "iterations=2"])
+    printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    assert len(printed) == 1 and json.loads(printed[0]) == result
+    assert result["physics"] == {"iterations": 2} and result["iterations_cap"] == 2
+    assert 1 <= result["niter_max"] <= 2 and result["loop_iterations_mean"] <= 2
+    histogram = result["niter_histogram"]
+    assert len(histogram) == 3 and sum(histogram) == pytest.approx(1.0, abs=1e-3)
+    assert result["at_cap_fraction"] == pytest.approx(histogram[2], abs=1e-4)
+
+
+@pytest.mark.parametrize("name", ["solver_iterations", "env"])
+def test_a_benchmark_refuses_a_physics_option_that_is_no_field_naming_the_allowed(name, capsys):
+    with pytest.raises(SystemExit):
+        load(name).main(["--num-envs", "1", "--device", "cpu", "--physics", "iteration=5"])
+    assert "--physics 'iteration' is not a field of PhysicsCfg; allowed: ['cone'," in capsys.readouterr().err
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -327,7 +346,8 @@ def _refused_start(tmp_path: Path, **settings: str) -> subprocess.CompletedProce
 def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
     result = _refused_start(tmp_path, PLAN=plan)
     assert f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep" in result.stderr
+    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep solver" in (
+        result.stderr)
 
 
 @pytest.mark.parametrize("setting", ["CUDA_GRAPH", "UPDATE_GRAPH"])
@@ -576,8 +596,44 @@ def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp
     }
 
 
+@pytest.mark.parametrize("option", ["solver:tolerance=1e-4", "physics:iterations", "iterations=5"])
+def test_gpu_suite_refuses_a_solver_option_the_env_cannot_take_before_starting_anything(tmp_path, option: str):
+    result = _refused_start(tmp_path, PLAN="solver", SOLVER_SWEEP=f"default {option}")
+    assert f"SOLVER_SWEEP: bad option '{option}'; allowed: default, physics:FIELD=VALUE" in result.stderr
+
+
+def test_gpu_suite_solver_plan_counts_times_and_evaluates_each_option_but_the_default(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="solver", EPISODES="100",
+                                    SOLVER_SWEEP="default physics:iterations=5")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    counts = "benchmarks/solver_iterations.py --num-envs 4096 --device cuda:0 --steps 100 --warmup 50"
+    speed = "benchmarks/env.py --task TacLoco-Go2-WX250s-Tactile-v0 --num-envs 4096 --device cuda:0 --steps 200"
+    out = session / "eval" / "solver_physics_iterations_5"
+    assert rows == {
+        "solver_default": counts,
+        "solver_env_default": f"{speed} --cuda-graph",
+        "solver_physics_iterations_5": f"{counts} --physics iterations=5",
+        "solver_env_physics_iterations_5": f"{speed} --cuda-graph --physics iterations=5",
+        "solver_eval_physics_iterations_5": f"evaluate.py task=tac_loco eval.policy=policies/tac_loco/policy.pt "
+        f"eval.episodes=100 eval.out={out}/summary.json eval.plots_dir={out} env.scene.physics.iterations=5",
+    }
+
+
 @pytest.mark.parametrize("tests_pass", [True, False])
 def test_gpu_suite_graph_tests_alone_decide_whether_a_repro_replays(tmp_path, tests_pass: bool):
     session = _run_with_python_shim(tmp_path, f"exit {0 if tests_pass else 1}", PLAN="graphtests")
     assert (session / "graph.ok").exists() is tests_pass and (session / "update.ok").exists() is tests_pass
     assert "tests/test_cuda_graph.py tests/test_rl_graph_update.py" in (session / "log.txt").read_text()
+
+
+def test_gpu_suite_start_keeps_the_graph_tests_an_earlier_plan_passed_on_the_machine(tmp_path):
+    repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
+    session.mkdir()
+    (session / "graph.ok").touch()
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval", "TASKS": "none",
+           "RUN": "r0", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+    result = subprocess.run(["bash", "benchmarks/gpu_suite.sh", "start", "60"], check=True, env=env, cwd=repo,
+                            capture_output=True, text=True, timeout=120)
+    assert "graph.ok: the graph tests passed in an earlier plan on this machine" in result.stderr
+    assert (session / "graph.ok").exists() and not (session / "update.ok").exists()
+    assert "plan done" in result.stdout
