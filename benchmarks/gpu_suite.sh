@@ -20,7 +20,10 @@
 # PLAN=plan (the default): PLAN=bench (the benchmarks before and after, the CUDA-only tests, the physics sweep),
 # then a soak beside short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
-# (a slim checkpoint: train.fresh_envs=true) when the repository holds one. PLAN=eval: evaluate.py on each task's
+# (a slim checkpoint: train.fresh_envs=true) when the repository holds one, to the schedule's 2000 iterations or
+# REPRO_TOTAL: a continuation past the schedule (its ramps stay at their end values), e.g. REPRO_TOTAL=3000 after
+# `git show <commit>:runs/<task>/<RUN>/model_1999.pt > runs/<task>/<RUN>/model_1999.pt` brings a finished run's final
+# checkpoint back (the evaluation then waits for iteration REPRO_TOTAL - 1). PLAN=eval: evaluate.py on each task's
 # exported policy (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt, else the shipped
 # policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
@@ -68,6 +71,7 @@ TRAIN_MIN=${TRAIN_MIN:-3}
 SOAK_MIN=${SOAK_MIN:-5}
 GO2_MIN=${GO2_MIN:-2}
 REPRO_MIN=${REPRO_MIN:-8}
+REPRO_TOTAL=${REPRO_TOTAL:-}  # the iterations each run trains to; empty: schedule=short's
 EVAL_MIN=${EVAL_MIN:-8}
 EPISODES=${EPISODES:-8000}
 CUDA_GRAPH=${CUDA_GRAPH:-auto}
@@ -82,7 +86,7 @@ TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
-export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
+export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN  # to the plan
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE SWEEP SOLVER_SWEEP
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
@@ -343,7 +347,8 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
   wait
 }
 
-schedule_total() {  # the iterations of schedule=short
+schedule_total() {  # the iterations a run trains to: REPRO_TOTAL, else those of schedule=short
+  [ -n "$REPRO_TOTAL" ] && { echo "$REPRO_TOTAL"; return; }
   python -c "from omegaconf import OmegaConf; print(OmegaConf.load('tasks/schedule/short.yaml').train.max_iterations)"
 }
 
@@ -520,12 +525,18 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_profile_envs && check_sweep && check_solver_sweep && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && graph_override > /dev/null && update_override > /dev/null
 }
 
 check_profile_envs() {  # PROFILE_ENVS is an env count
   [[ "$PROFILE_ENVS" =~ ^[1-9][0-9]*$ ]] && return 0
   echo "PROFILE_ENVS=$PROFILE_ENVS: allowed a positive env count" >&2
+  return 2
+}
+
+check_repro_total() {  # REPRO_TOTAL is empty (the schedule's) or an iteration count
+  [ -z "$REPRO_TOTAL" ] || [[ "$REPRO_TOTAL" =~ ^[1-9][0-9]*$ ]] && return 0
+  echo "REPRO_TOTAL=$REPRO_TOTAL: allowed empty (schedule=short's 2000) or a positive iteration count" >&2
   return 2
 }
 

@@ -405,6 +405,29 @@ def test_gpu_suite_repro_trains_with_the_graphed_update_as_update_graph_says(
     assert f"train.cuda_graph=true train.cuda_graph_update={flag}" in call
 
 
+def test_gpu_suite_repro_continues_a_finished_run_past_the_schedule_to_repro_total(tmp_path):
+    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
+    (repo / "runs" / "no_task" / "r0").mkdir(parents=True)
+    (repo / "runs" / "no_task" / "r0" / "model_1999.pt").write_bytes(b"")
+    bin_dir.mkdir()
+    (bin_dir / "python").write_text(f'#!/bin/bash\necho "$@" >> {tmp_path / "calls"}\n')
+    (bin_dir / "python").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
+           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task", "RUN": "r0", "CUDA_GRAPH": "false",
+           "REPRO_TOTAL": "2600"}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    call = (tmp_path / "calls").read_text()
+    assert "train.max_iterations=600" in call
+    assert f"train.resume={session}/logs/no_task/r0/model_1999.pt train.fresh_envs=true" in call
+
+
+@pytest.mark.parametrize("total", ["2k", "0", "-5"])
+def test_gpu_suite_refuses_a_repro_total_that_is_no_iteration_count(tmp_path, total: str):
+    result = _refused_start(tmp_path, PLAN="repro", REPRO_TOTAL=total)
+    assert f"REPRO_TOTAL={total}: allowed empty (schedule=short's 2000) or a positive iteration count" in result.stderr
+
+
 def test_gpu_suite_runs_the_listed_plans_in_the_background_and_marks_the_end(tmp_path):
     session = tmp_path / "session"
     env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PLAN": "eval eval", "TASKS": "no_task",
