@@ -44,8 +44,9 @@
 # eager, with env.compile_managers, replayed as one CUDA graph, the physics alone's and the captured training
 # rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
 # slower inside the env's graph, and what the policy side adds to a rollout step; env_physics: the physics alone of
-# the env's simulation after warm-up steps. PROFILES (default "eager compiled graph physics env_physics rollout")
-# picks them, PROFILE_ENVS (default 4096) sets their env count.
+# the env's simulation after warm-up steps; conditional (not in the default): whether the profiles record the kernels
+# inside a wp.capture_while loop (the node MuJoCo Warp's solver iterates in). PROFILES (default "eager compiled graph
+# physics env_physics rollout") picks them, PROFILE_ENVS (default 4096) sets their env count.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
@@ -211,6 +212,7 @@ profiles() {  # the env step's kernels eager / compiled / replayed, the physics 
       physics) step profile_physics 300 $profile ;;
       env_physics) step profile_env_physics 300 $profile --env --env-physics ;;
       rollout) step profile_rollout 300 $profile --rollout --steps 5 ;;
+      conditional) step profile_conditional 120 $profile --conditional-probe 10 ;;
     esac
   done
 }
@@ -523,7 +525,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
-  check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout" \
+  check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
     && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && graph_override > /dev/null && update_override > /dev/null
 }

@@ -4,6 +4,7 @@
     python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
         [--compile-managers | --env-physics]
     python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
+    python benchmarks/physics_profile.py --conditional-probe 10 --device cuda:0 --steps 20
 
 The tactile task's scene (Go2 + WidowX 250s + object, 100 Hz taxel update) is built, its control step captured as
 one CUDA graph and replayed ``--steps`` times under PyTorch's profiler (CUPTI sees the kernels inside the graph);
@@ -31,6 +32,11 @@ Every profile also says how long the GPU sat idle within the profiled steps (``i
 ``busy_ms_per_step``), which activities it waited for (``idle_before``), and how many copies and memsets the steps
 hold: kernel time alone does not tell why a replayed step takes longer than its kernels. ``--trace PATH`` writes
 the profiled steps as a Chrome trace too, for a look at the timeline.
+
+``--conditional-probe N`` profiles no simulation but a graph that runs one tiny kernel N times in a
+``wp.capture_while`` loop, the conditional node MuJoCo Warp runs its solver iterations in, and reports how many of
+those launches the profiler recorded (``loop_body_launches_per_step`` against ``loop_iterations``): whether the
+kernels inside such a node appear in these profiles at all, or only as idle time ahead of what follows the loop.
 """
 
 from __future__ import annotations
@@ -56,6 +62,32 @@ WARP_KERNEL = re.compile(r"_[0-9a-f]{7,}_cuda_kernel_(forward|backward)")
 
 def _kernel_name(name: str) -> str:
     return WARP_HASH.sub("", WARP_KERNEL.sub("", name.split("(")[0]))
+
+
+@wp.kernel
+def _loop_start(remaining: wp.array(dtype=wp.int32), iterations: int):
+    remaining[0] = iterations
+
+
+@wp.kernel
+def _loop_body(remaining: wp.array(dtype=wp.int32), launches: wp.array(dtype=wp.int32)):
+    remaining[0] = remaining[0] - 1
+    launches[0] = launches[0] + 1
+
+
+def conditional_loop_graph(device: str, iterations: int) -> tuple[Callable[[], object], wp.array]:
+    """A captured graph that sets a counter to ``iterations`` and runs ``_loop_body`` until it reaches 0 inside
+    ``wp.capture_while``, and the (1,) count of body runs it accumulates over its replays."""
+    remaining = wp.zeros(1, dtype=wp.int32, device=device)
+    launches = wp.zeros(1, dtype=wp.int32, device=device)
+
+    def body() -> None:
+        wp.launch(_loop_body, dim=1, inputs=[remaining, launches], device=device)
+
+    with wp.ScopedCapture(device=device) as capture:
+        wp.launch(_loop_start, dim=1, inputs=[remaining, iterations], device=device)
+        wp.capture_while(remaining, while_body=body)
+    return lambda: wp.capture_launch(capture.graph), launches
 
 
 def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, top: int) -> list[dict]:
@@ -173,9 +205,14 @@ def main(argv: list[str] | None = None) -> dict:
         help="with --env: the physics step alone of the env's simulation after warm-up env steps (its contacts)",
     )
     parser.add_argument("--trace", help="also write the profiled steps as a Chrome trace (JSON) to this path")
+    parser.add_argument("--conditional-probe", type=int, default=0, metavar="N",
+                        help="profile a capture_while loop of N tiny kernels instead of a simulation")
     args = parser.parse_args(argv)
     if not args.device.startswith("cuda"):
         raise SystemExit("--device must be a CUDA device: the profile reads GPU kernel times")
+    if args.conditional_probe and (args.conditional_probe < 1 or args.env or args.rollout):
+        parser.error("--conditional-probe N profiles a loop of N >= 1 kernels alone: pass it without --env and "
+                     "--rollout")
     if args.cuda_graph and not args.env:
         parser.error("--cuda-graph profiles the env step: pass --env too (the physics alone is always a graph)")
     if args.rollout and (args.env or args.cuda_graph):
@@ -188,7 +225,8 @@ def main(argv: list[str] | None = None) -> dict:
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
-        builder = _rollout_step if args.rollout else _env_step if args.env else _physics_step
+        builder = (_probe_step if args.conditional_probe else _rollout_step if args.rollout
+                   else _env_step if args.env else _physics_step)
         sim, step, name, env_steps_per_call = builder(args)
         for _ in range(10):
             step()
@@ -200,13 +238,13 @@ def main(argv: list[str] | None = None) -> dict:
         step_ms = (time.perf_counter() - start) / (args.steps * env_steps_per_call) * 1e3
         durations, counts, warp_us, activities = _profile_graph(step, args.steps, args.trace)
         source, steps = f"torch.profiler over {name}", args.steps * env_steps_per_call
-        if not durations and not (args.env or args.rollout):
+        if not durations and not (args.env or args.rollout or args.conditional_probe):
             durations, counts = _profile_eager(sim)
             source, steps, warp_us = "warp activity timer over one eager step", 1, sum(durations.values())
     kernel_ms = sum(durations.values()) / steps / 1e3
     result = {
-        "benchmark": "rollout_profile" if args.rollout else "env_physics_profile" if args.env_physics
-        else "env_profile" if args.env else "physics_profile",
+        "benchmark": "conditional_probe" if args.conditional_probe else "rollout_profile" if args.rollout
+        else "env_physics_profile" if args.env_physics else "env_profile" if args.env else "physics_profile",
         "device_name": torch.cuda.get_device_name(args.device),
         "num_envs": args.num_envs,
         "task": args.task if args.env or args.rollout else None,
@@ -222,9 +260,17 @@ def main(argv: list[str] | None = None) -> dict:
         "top": _table(durations, counts, steps, args.top),
         **timeline(activities, steps, args.top),
     }
+    if args.conditional_probe:
+        result["loop_iterations"] = args.conditional_probe
+        result["loop_body_launches_per_step"] = round(counts.get("_loop_body", 0) / steps, 2)
     print(json.dumps(result), flush=True)
     print(f"physics profile: {kernel_ms:.2f} ms of kernels per step", file=sys.stderr)
     return result
+
+
+def _probe_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
+    step, _ = conditional_loop_graph(args.device, args.conditional_probe)
+    return None, step, f"graph replays of a capture_while loop of {args.conditional_probe} kernels", 1
 
 
 def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:

@@ -77,12 +77,24 @@ def test_a_benchmark_refuses_a_physics_option_that_is_no_field_naming_the_allowe
         (["--device", "cuda:0", "--rollout", "--env"], "pass it without --env and --cuda-graph"),
         (["--device", "cuda:0", "--env-physics"], "--env-physics profiles the env's physics step: pass --env"),
         (["--device", "cuda:0", "--env", "--env-physics", "--cuda-graph"], "without --cuda-graph"),
+        (["--device", "cuda:0", "--conditional-probe", "5", "--env"], "--conditional-probe N profiles a loop"),
+        (["--device", "cuda:0", "--conditional-probe", "-1"], "of N >= 1 kernels alone"),
     ],
 )
 def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv, message, capsys):
     with pytest.raises(SystemExit) as raised:
         load("physics_profile").main(argv)
     assert message in str(raised.value) + capsys.readouterr().err
+
+
+def test_physics_profile_conditional_probe_runs_its_loop_body_the_asked_times_per_replay():
+    import warp as wp
+
+    step, launches = load("physics_profile").conditional_loop_graph("cpu", 5)
+    for _ in range(3):
+        step()
+    wp.synchronize_device("cpu")
+    assert launches.numpy().tolist() == [15]
 
 
 def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_it():
@@ -357,7 +369,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
-    ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout"),
+    ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout conditional"),
     ("UPDATE_BENCH", "tf32 8192", "base tf32 16384"),
     ("EVAL_BASE", "0 yes", "0 1"),
 ])
