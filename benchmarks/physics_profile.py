@@ -65,12 +65,12 @@ def _kernel_name(name: str) -> str:
 
 
 @wp.kernel
-def _loop_start(remaining: wp.array(dtype=wp.int32), iterations: int):
+def _loop_start(remaining: wp.array[wp.int32], iterations: int):
     remaining[0] = iterations
 
 
 @wp.kernel
-def _loop_body(remaining: wp.array(dtype=wp.int32), launches: wp.array(dtype=wp.int32)):
+def _loop_body(remaining: wp.array[wp.int32], launches: wp.array[wp.int32]):
     remaining[0] = remaining[0] - 1
     launches[0] = launches[0] + 1
 
