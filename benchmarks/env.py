@@ -43,8 +43,8 @@ import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.envs.compiled_managers import compile_managers
 from tac_loco.inspect import stdout_to_stderr
+from tac_loco.launch import physics_transform
 from tac_loco.tasks import STAND_TASK_ID
-from tac_loco.utils.assignments import assign_fields
 from tac_loco.utils.cuda_graph import CapturedGraph
 
 
@@ -151,13 +151,10 @@ def main(argv: list[str] | None = None) -> dict:
     if args.cuda_graph and not args.device.startswith("cuda"):
         parser.error(f"--cuda-graph needs a CUDA --device, got {args.device!r}")
 
-    physics_fields: dict = {}
-
-    def set_physics(cfg) -> None:
-        try:
-            physics_fields.update(assign_fields(cfg.scene.physics, args.physics, "--physics"))
-        except ValueError as error:
-            parser.error(str(error))
+    try:
+        set_physics, physics_fields = physics_transform(args.physics)
+    except ValueError as error:
+        parser.error(str(error))
 
     with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()

@@ -32,10 +32,9 @@ import warp as wp
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.inspect import stdout_to_stderr
-from tac_loco.launch import make_task_env
+from tac_loco.launch import make_task_env, physics_transform
 from tac_loco.policies import make_policy
 from tac_loco.tasks import TASK_IDS
-from tac_loco.utils.assignments import assign_fields
 
 QUANTILES = (0.5, 0.9, 0.99)
 
@@ -54,13 +53,10 @@ def main(argv: list[str] | None = None) -> dict:
     if args.steps < 1 or args.warmup < 0:
         parser.error(f"--steps must be >= 1 and --warmup >= 0 (got {args.steps}, {args.warmup})")
 
-    physics_fields: dict = {}
-
-    def set_physics(cfg) -> None:
-        try:
-            physics_fields.update(assign_fields(cfg.scene.physics, args.physics, "--physics"))
-        except ValueError as error:
-            parser.error(str(error))
+    try:
+        set_physics, physics_fields = physics_transform(args.physics)
+    except ValueError as error:
+        parser.error(str(error))
 
     wp.config.log_level = wp.LOG_WARNING
     with stdout_to_stderr():

@@ -1,8 +1,11 @@
-"""Launch helpers: the first-run kernel notice and a quiet Warp start on machines without a GPU driver."""
+"""Launch helpers: the first-run kernel notice, a quiet Warp start on machines without a GPU driver, and the
+physics overrides a benchmark hands to ``make_task_env``."""
 
 import subprocess
 import sys
+from types import SimpleNamespace
 
+import pytest
 import warp as wp
 
 from tac_loco import launch
@@ -25,3 +28,15 @@ def test_warp_starts_without_driver_warning_or_banner():
     code = "from tac_loco.launch import init_warp; init_warp(); import warp as wp; print(wp.get_devices())"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert "Warp CUDA warning" not in result.stderr and "initialized:" not in result.stdout
+
+
+def test_physics_transform_sets_the_scene_physics_and_refuses_an_unknown_field_before_any_build():
+    from tac_loco.sim import PhysicsCfg
+
+    transform, fields = launch.physics_transform(["iterations=7", "impratio=5"])
+    cfg = SimpleNamespace(scene=SimpleNamespace(physics=PhysicsCfg()))
+    transform(cfg)
+    assert fields == {"iterations": 7, "impratio": 5}
+    assert (cfg.scene.physics.iterations, cfg.scene.physics.impratio) == (7, 5)
+    with pytest.raises(ValueError, match="--physics 'iteration' is not a field of PhysicsCfg; allowed"):
+        launch.physics_transform(["iteration=7"])

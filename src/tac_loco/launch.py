@@ -8,7 +8,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import gymnasium
 import torch
@@ -134,6 +134,24 @@ def kernel_cache_notice(device: str) -> str | None:
         f"compiling Warp kernels for {device} on first use ({compiled} modules cached in {cache}): usually "
         f"{duration}; later runs load them from the cache"
     )
+
+
+def physics_transform(
+    assignments: list[str], option: str = "--physics"
+) -> tuple[Callable[[ManagerBasedRlEnvCfg], None], dict[str, Any]]:
+    """A ``cfg_transform`` for ``make_task_env`` that sets each ``FIELD=VALUE`` of ``assignments`` on the scene's
+    ``PhysicsCfg``, and those fields as a dict. A key that is no field is refused here (``ValueError`` naming
+    ``option`` and the allowed keys), before any scene is built."""
+    from tac_loco.sim import PhysicsCfg
+    from tac_loco.utils.assignments import assign_fields
+
+    fields = assign_fields(PhysicsCfg(), assignments, option)
+
+    def transform(cfg: ManagerBasedRlEnvCfg) -> None:
+        for key, value in fields.items():
+            setattr(cfg.scene.physics, key, value)
+
+    return transform, fields
 
 
 def make_task_env(
