@@ -21,10 +21,11 @@
 # then a soak beside short training runs. PLAN=repro: the reproduction runs
 # (schedule=short, docs/results.md), each task for REPRO_MIN minutes, continuing runs/<task>/<RUN>/model_<it>.pt
 # (a slim checkpoint: train.fresh_envs=true) when the repository holds one, to the schedule's 2000 iterations or
-# REPRO_TOTAL: a continuation past the schedule (its ramps stay at their end values), e.g. REPRO_TOTAL=3000 after
-# `git show <commit>:runs/<task>/<RUN>/model_1999.pt > runs/<task>/<RUN>/model_1999.pt` brings a finished run's final
-# checkpoint back (the evaluation then waits for iteration REPRO_TOTAL - 1). PLAN=eval: evaluate.py on each task's
-# exported policy (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt, else the shipped
+# REPRO_TOTAL: a continuation past the schedule (its ramps stay at their end values), e.g. REPRO_TOTAL=3000
+# RUN=continued_s0 once `git show <commit>:runs/<task>/short_s0/model_1999.pt >
+# runs/<task>/continued_s0/model_1999.pt` brought a finished run's final checkpoint back under its own run name
+# (the evaluation then waits for iteration REPRO_TOTAL - 1). PLAN=eval: evaluate.py on each task's exported policy
+# (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt, else the shipped
 # policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
 # (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
