@@ -7,9 +7,10 @@ Why: on CUDA, MuJoCo Warp runs the solver's iterations inside one ``wp.capture_w
 the last world has converged or the cap (``PhysicsCfg.iterations``) is reached, so every world pays for the slowest
 one. A resting scene (``benchmarks/physics.py``) converges in a few iterations; a held object, pulled and pushed,
 under a walking robot need not. The kernel profile of the env's physics step (``physics_profile.py --env
---env-physics``) lists no kernel of the solver's line search and charges 4.8 of its 12.0 ms to GPU time with no
-kernel, ahead of MuJoCo Warp's ``mul_m`` (H200, 4096 envs, docs/benchmarks.md): our reading is that this is the loop,
-whose kernels the profile does not record. This benchmark counts the loop from MuJoCo Warp's own per-world
+--env-physics``) has no kernel of the solver's line search among its 15 largest and charges 4.7 of its 12.0 ms to
+GPU time with no kernel, ahead of MuJoCo Warp's ``mul_m`` (H200, 4096 envs, docs/benchmarks.md): our reading is
+that this is the loop, whose kernels the profile does not record (``physics_profile.py --conditional-probe`` tests
+it). This benchmark counts the loop from MuJoCo Warp's own per-world
 ``solver_niter``, read after each control step (the last of its ``decimation`` physics substeps).
 
 ``niter_quantiles`` are over all (step, world) samples, ``niter_histogram[k]`` the share of them that took k
