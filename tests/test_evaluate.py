@@ -247,6 +247,12 @@ def test_comparison_table_and_retention_plot(evaluation, tmp_path, capsys):
     assert plot_path.stat().st_size > 1000 and capsys.readouterr().out == table_path.read_text()
 
 
+@pytest.mark.parametrize(("rate", "text"), [(0.999875, "99.99 %"), (1.0, "100.0 %"), (0.972, "97.2 %"),
+                                            (0.0001, "0.01 %"), (0.0, "0.0 %")])
+def test_comparison_rates_never_round_to_all_or_none_when_they_are_not(rate: float, text: str):
+    assert compare.percent(rate) == text
+
+
 def test_comparison_names_a_file_that_is_not_a_summary(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"task": "tac_loco"}')

@@ -28,9 +28,19 @@ PAPER = {
 }
 """The paper's numbers by task name (``tasks/task/<name>.yaml``)."""
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
+def percent(rate: float) -> str:
+    """``rate`` (0-1) as a percentage with one decimal, or as many more (up to three) as it takes not to round a
+    rate short of 1 up to "100.0 %" or one above 0 down to "0.0 %": 7999 of 8000 held reads 99.99 %, not 100 %."""
+    for decimals in (1, 2, 3):
+        text = f"{100 * rate:.{decimals}f}"
+        if (float(text) < 100 or rate >= 1) and (float(text) > 0 or rate <= 0):
+            break
+    return f"{text} %"
+
+
 COLUMNS = (
-    ("success_rate", "success", lambda value: f"{100 * value:.1f} %"),
-    ("held_rate", "held to the end", lambda value: f"{100 * value:.1f} %"),
+    ("success_rate", "success", percent),
+    ("held_rate", "held to the end", percent),
     ("mean_grasp_force_n", "grasp force (N)", lambda value: f"{value:.2f}"),
     ("mean_gripper_width_mm", "width (mm)", lambda value: f"{value:.2f}"),
 )
