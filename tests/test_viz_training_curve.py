@@ -11,6 +11,7 @@ from tac_loco.viz.training_curve import (
     HELD_TAG,
     REWARD_TAG,
     SUCCESS_TAG,
+    TERMINATION_PANELS,
     TRACKING_PREFIX,
     main,
     plot_training_curve,
@@ -110,3 +111,21 @@ def test_runs_of_the_same_name_are_refused(tmp_path):
     write_segment(second, range(2), success=0.5)
     with pytest.raises(ValueError, match="must differ in <task>/<run>"):
         plot_training_curves([first, second], tmp_path / "x.png")
+
+
+def test_terminations_draw_how_the_episodes_of_each_run_ended(tmp_path):
+    full, ablation = tmp_path / "tac_loco" / "short_s0", tmp_path / "tac_loco_no_slip_retention" / "short_s0"
+    tags = tuple(tag for tag, _, _ in TERMINATION_PANELS)
+    write_segment(full, range(5), success=0.8, tags=tags)
+    write_segment(ablation, range(3), success=0.8, tags=tags)
+    lone = Image.open(plot_training_curves([full], tmp_path / "lone.png", panels=TERMINATION_PANELS))
+    main([str(full), str(ablation), "--terminations", "--out", str(tmp_path / "both.png")])
+    both = Image.open(tmp_path / "both.png")
+    assert lone.size == both.size and lone.tobytes() != both.tobytes()  # a second line in each panel
+    curves = Image.open(plot_training_curves([full], tmp_path / "curves.png"))
+    assert curves.size[1] > both.size[1]  # four panels against three
+    silent = tmp_path / "go2_flat" / "short_s0"
+    write_segment(silent, range(3), success=0.8)  # no termination share logged: each panel says so
+    main([str(silent), "--terminations", "--out", str(tmp_path / "none.png")])
+    assert Image.open(tmp_path / "none.png").tobytes() != lone.tobytes()
+

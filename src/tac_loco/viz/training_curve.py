@@ -5,12 +5,18 @@ task (``TacLoco-Go2-Flat-v0``), which logs no success.
 
     python -m tac_loco.viz.training_curve logs/tac_loco/<run> --out docs/training_curve.png
     python -m tac_loco.viz.training_curve runs/*/short_s0 --out docs/images/training_curves_short_s0.png
+    python -m tac_loco.viz.training_curve runs/*/short_s0 --terminations --out docs/images/terminations.png
 
 With several run directories (the variants of one schedule) it draws them on shared panels instead, one line per
 run labelled ``<task>/<run>``: success, held to the end, mean grasp force and mean reward against the iteration,
 so the variants' learning compares at a glance (a run that never logged a scalar leaves no line in that panel).
 Each run's resumed segments are marked in its colour: a call resumed with fresh envs (``train.fresh_envs``) logs, in
 its first iterations, only the episodes that ended early, so its curve dips there.
+
+``--terminations`` draws, for one run or several, how the episodes that ended in each iteration ended instead: the
+share ended by losing the object, by a fall, and by running to the trajectory's end (``Episode_Termination/<term>``,
+the termination manager's share of the envs reset in a step, averaged over the iteration): the paper's figure of
+the share of environments terminated over the policy updates, with and without the slip and retention terms.
 
 Reads every tensorboard event file of the run directory, so a run resumed over several calls (one event file per
 call) gives one curve; where two files log the same iteration the later file wins. Resumed segments are marked.
@@ -146,18 +152,26 @@ COMPARED_PANELS = (
     (REWARD_TAG, "mean episode reward", (None, None)),
 )
 """The panels of the several-run figure: tag, axis label, y limits (None: matplotlib's)."""
+TERMINATION_PANELS = (
+    ("Episode_Termination/object_lost", "object lost", (0.0, 1.0)),
+    ("Episode_Termination/robot_fallen", "robot fallen", (0.0, None)),
+    ("Episode_Termination/trajectory_complete", "trajectory complete", (0.0, 1.0)),
+)
+"""The panels of ``--terminations``: how the episodes that ended in an iteration ended (shares of them)."""
 
 
-def plot_training_curves(run_dirs: list[Path], out: Path, title: str | None = None) -> Path:
-    """Several runs on shared panels (``COMPARED_PANELS``), one line per run labelled ``<task>/<run>``; returns
-    ``out``. Each run's resumed segments merge as in ``plot_training_curve``."""
+def plot_training_curves(
+    run_dirs: list[Path], out: Path, title: str | None = None, panels: tuple = COMPARED_PANELS
+) -> Path:
+    """Runs on shared ``panels`` (``COMPARED_PANELS`` or ``TERMINATION_PANELS``), one line per run labelled
+    ``<task>/<run>``; returns ``out``. Each run's resumed segments merge as in ``plot_training_curve``."""
     labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
     if len(set(labels)) != len(labels):
         raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
-    runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in COMPARED_PANELS)) for run_dir in run_dirs]
+    runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in panels)) for run_dir in run_dirs]
     colours = [f"C{index}" for index in range(len(runs))]
-    figure, axes = plt.subplots(len(COMPARED_PANELS), 1, figsize=(7.5, 9.5), sharex=True)
-    for axis, (tag, ylabel, (bottom, top)) in zip(axes, COMPARED_PANELS, strict=True):
+    figure, axes = plt.subplots(len(panels), 1, figsize=(7.5, 2.4 * len(panels) - 0.1), sharex=True)
+    for axis, (tag, ylabel, (bottom, top)) in zip(axes, panels, strict=True):
         for label, colour, (series, segment_starts) in zip(labels, colours, runs, strict=True):
             steps = sorted(series[tag])
             if steps:
@@ -170,9 +184,13 @@ def plot_training_curves(run_dirs: list[Path], out: Path, title: str | None = No
         axis.set_ylabel(ylabel)
         axis.set_ylim(bottom=bottom, top=top)
         axis.grid(alpha=0.3)
-    axes[0].legend(fontsize="small", loc="lower right")
+    terminations = panels is TERMINATION_PANELS
+    if axes[0].get_legend_handles_labels()[0]:  # a legend only where some run drew a line
+        axes[0].legend(fontsize="small", loc="best" if terminations else "lower right")
     axes[-1].set_xlabel("learning iteration")
-    return _save(figure, title or "training curves", out)
+    if terminations:
+        figure.supylabel("share of the episodes that ended")
+    return _save(figure, title or ("how episodes ended" if terminations else "training curves"), out)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -181,8 +199,12 @@ def main(argv: list[str] | None = None) -> None:
                         help="a run directory holding tensorboard event files; several: one figure comparing them")
     parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
     parser.add_argument("--title", default=None)
+    parser.add_argument("--terminations", action="store_true",
+                        help="draw how the episodes ended (object lost, fallen, trajectory complete) instead")
     args = parser.parse_args(argv)
-    if len(args.run_dirs) == 1:
+    if args.terminations:
+        print(plot_training_curves(args.run_dirs, args.out, args.title, TERMINATION_PANELS))
+    elif len(args.run_dirs) == 1:
         print(plot_training_curve(args.run_dirs[0], args.out, args.title))
     else:
         print(plot_training_curves(args.run_dirs, args.out, args.title))
