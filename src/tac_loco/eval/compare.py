@@ -28,6 +28,8 @@ PAPER = {
 }
 """The paper's numbers by task name (``tasks/task/<name>.yaml``)."""
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
+
+
 def percent(rate: float) -> str:
     """``rate`` (0-1) as a percentage with one decimal, or as many more (up to three) as it takes not to round a
     rate short of 1 up to "100.0 %" or one above 0 down to "0.0 %": 7999 of 8000 held reads 99.99 %, not 100 %."""
