@@ -9,11 +9,16 @@ import argparse
 import json
 from pathlib import Path
 
-ENV_COLUMNS = ("num_envs", "env_steps_per_s", "physics_env_steps_per_s", "manager_overhead", "host_syncs", "build_s")
+ENV_COLUMNS = ("num_envs", "physics", "env_steps_per_s", "physics_env_steps_per_s", "graph_env_steps_per_s",
+               "manager_overhead", "host_syncs", "build_s")
 TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "env_steps_per_s", "iteration_s", "collect_s",
                  "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
 PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
-                   "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step")
+                   "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step", "idle_ms_per_step",
+                   "loop_body_launches_per_step")
+SOLVER_COLUMNS = ("num_envs", "physics", "iterations_cap", "niter_mean", "at_cap_fraction", "loop_iterations_mean",
+                  "loop_at_cap_fraction", "env_steps_per_s", "held_fraction", "mean_grasp_force_n")
+"""``benchmarks/solver_iterations.py``: the solver's iteration counts, the GPU loop's length, the grasp beside."""
 TOP_KERNELS = 5
 
 
@@ -33,8 +38,10 @@ def _kind(result: dict) -> str:
         return "env"
     if result.get("benchmark") == "train":
         return "train"
-    if "kernel_ms_per_step" in result:  # benchmarks/physics_profile.py, whichever of its three modes
+    if "kernel_ms_per_step" in result:  # benchmarks/physics_profile.py, whichever of its modes
         return "profile"
+    if result.get("benchmark") == "solver_iterations":
+        return "solver"
     return "other"
 
 
@@ -43,7 +50,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("results", type=Path, help="results.jsonl of a suite run")
     args = parser.parse_args(argv)
     rows = [json.loads(line) for line in args.results.read_text().splitlines() if line.strip()]
-    kinds: dict[str, list[dict]] = {"env": [], "train": [], "profile": [], "other": []}
+    kinds: dict[str, list[dict]] = {"env": [], "train": [], "profile": [], "solver": [], "other": []}
     for row in rows:
         kinds[_kind(row.get("result") or {})].append(row)
     names = {(row.get("result") or {}).get("device_name") for row in rows}
@@ -51,6 +58,7 @@ def main(argv: list[str] | None = None) -> None:
     print(table(kinds["env"], ENV_COLUMNS), "\n")
     print(table(kinds["train"], TRAIN_COLUMNS), "\n")
     print(table(kinds["profile"], PROFILE_COLUMNS), "\n")
+    print(table(kinds["solver"], SOLVER_COLUMNS), "\n")
     for row in kinds["profile"]:
         top = ", ".join(f"{k['kernel']} {100 * k['share']:.1f} %" for k in row["result"].get("top", [])[:TOP_KERNELS])
         print(f"- {row['step']}, top kernels by share of kernel time: {top}")

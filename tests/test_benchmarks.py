@@ -175,16 +175,20 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
         {"step": "train_4096", "rc": 0, "wall_s": 3, "result": {"benchmark": "train", "learn_s": 0.5}},
         {"step": "profile_4096", "rc": 124, "wall_s": 90, "result": None},
         {"step": "profile_env_eager", "rc": 0, "wall_s": 40, "result": profile},
+        {"step": "solver_physics_iterations_5", "rc": 0, "wall_s": 30,
+         "result": {"benchmark": "solver_iterations", "num_envs": 4096, "physics": {"iterations": 5},
+                    "iterations_cap": 5, "loop_iterations_mean": 5.0, "held_fraction": 1.0}},
     ]
     results = tmp_path / "results.jsonl"
     results.write_text("".join(json.dumps(row) + "\n" for row in rows))
     load("suite_report").main([str(results)])
     out = capsys.readouterr().out
     assert out.startswith("GPU: GPU X\n")
-    assert "| env_4096 | 0 | 4096 | 5 | - | 0.2 | [] | - |" in out
+    assert "| env_4096 | 0 | 4096 | - | 5 | - | - | 0.2 | [] | - |" in out
     assert "| train_4096 | 0 | - | - | - | - | - | - | - | 0.5 | - | - | - |" in out
     assert "- profile_4096 (rc 124, 90 s): null" in out
-    assert '| profile_env_eager | 0 | "env_profile" | false | false | 14.1 | 13.9 | 11.2 | 2.7 | 700.0 |' in out
+    assert '| profile_env_eager | 0 | "env_profile" | false | false | 14.1 | 13.9 | 11.2 | 2.7 | 700.0 | - | - |' in out
+    assert '| solver_physics_iterations_5 | 0 | 4096 | {"iterations": 5} | 5 | - | - | 5.0 | - | - | 1.0 | - |' in out
     assert "- profile_env_eager, top kernels by share of kernel time: a 60.0 %, b 10.5 %" in out
 
 
