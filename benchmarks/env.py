@@ -42,7 +42,7 @@ from torch.utils._python_dispatch import TorchDispatchMode
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
 from tac_loco.envs.compiled_managers import compile_managers
-from tac_loco.inspect import stdout_to_stderr
+from tac_loco.inspect import device_name, stdout_to_stderr
 from tac_loco.launch import physics_transform
 from tac_loco.tasks import STAND_TASK_ID
 from tac_loco.utils.cuda_graph import CapturedGraph
@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> dict:
         "physics": physics_fields,
         "num_envs": args.num_envs,
         "device": args.device,
-        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "device_name": device_name(args.device),
         "steps": args.steps,
         "build_s": round(build_s, 2),
         "env_steps_per_s": round(args.steps * args.num_envs / env_s),

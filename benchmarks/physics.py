@@ -36,6 +36,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--mjw-option", action="append", default=[], metavar="KEY=VALUE", help="mjw_model.opt field")
     args = parser.parse_args(argv)
 
+    from tac_loco.inspect import device_name
     from tac_loco.robots.entities import go2_wx250s_scene_cfg
     from tac_loco.sim import ObjectCfg, PhysicsCfg, Simulation
     from tac_loco.utils.assignments import assign_fields, parse_assignment
@@ -85,7 +86,7 @@ def main(argv: list[str] | None = None) -> dict:
     result = {
         "benchmark": "physics",
         "device": args.device,
-        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "device_name": device_name(args.device),
         "num_envs": args.num_envs,
         "steps": args.steps,
         "decimation": sim.decimation,

@@ -22,7 +22,7 @@ import torch
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
 from tac_loco.envs import ManagerBasedRlEnv
-from tac_loco.inspect import stdout_to_stderr
+from tac_loco.inspect import device_name, stdout_to_stderr
 from tac_loco.managers.termination_manager import NONFINITE, NONFINITE_ACTION
 
 
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> dict:
         "benchmark": "soak",
         "task": args.task,
         "device": args.device,
-        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "device_name": device_name(args.device),
         "num_envs": args.num_envs,
         "env_steps": env_steps,
         "env_steps_asked": steps * args.num_envs,

@@ -32,7 +32,7 @@ import torch
 import warp as wp
 
 import tac_loco.tasks  # noqa: F401  (registers the task ids)
-from tac_loco.inspect import stdout_to_stderr
+from tac_loco.inspect import device_name, stdout_to_stderr
 from tac_loco.launch import make_task_env, physics_transform
 from tac_loco.policies import make_policy
 from tac_loco.tasks import TASK_IDS
@@ -71,12 +71,12 @@ def main(argv: list[str] | None = None) -> dict:
         obs = env.get_observations()
         for _ in range(args.warmup):
             obs, _, _, _ = env.step(policy(obs))
-        _synchronize(args.device)
+        wp.synchronize_device(args.device)
         start = time.perf_counter()
         for _ in range(args.steps):
             obs, _, _, _ = env.step(policy(obs))
             niters.append(wp.to_torch(data.solver_niter).clone())
-        _synchronize(args.device)
+        wp.synchronize_device(args.device)
         elapsed = time.perf_counter() - start
     counts = torch.stack(niters).float()  # (steps, num_envs)
     grasp = monitor.episode_metrics()
@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> dict:
         "benchmark": "solver_iterations",
         "task": args.task,
         "device": args.device,
-        "device_name": torch.cuda.get_device_name(args.device) if args.device.startswith("cuda") else "cpu",
+        "device_name": device_name(args.device),
         "num_envs": args.num_envs,
         "steps": args.steps,
         "policy": args.policy,
@@ -106,11 +106,6 @@ def main(argv: list[str] | None = None) -> dict:
     }
     print(json.dumps(result), flush=True)
     return result
-
-
-def _synchronize(device: str) -> None:
-    if device.startswith("cuda"):
-        torch.cuda.synchronize(device)
 
 
 if __name__ == "__main__":

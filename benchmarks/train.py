@@ -33,7 +33,7 @@ import torch
 import torch.distributed
 
 from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
-from tac_loco.inspect import stdout_to_stderr
+from tac_loco.inspect import device_name, stdout_to_stderr
 from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
 
 
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> dict:
         "benchmark": "train",
         "task": args.task,
         "device": device,
-        "device_name": torch.cuda.get_device_name(device) if device.startswith("cuda") else "cpu",
+        "device_name": device_name(device),
         "world_size": ranks.world_size,
         "num_envs": args.num_envs,
         "iterations": args.iterations,

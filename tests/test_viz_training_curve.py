@@ -115,7 +115,7 @@ def test_runs_of_the_same_name_are_refused(tmp_path):
 
 def test_terminations_draw_how_the_episodes_of_each_run_ended(tmp_path):
     full, ablation = tmp_path / "tac_loco" / "short_s0", tmp_path / "tac_loco_no_slip_retention" / "short_s0"
-    tags = tuple(tag for tag, _, _ in TERMINATION_PANELS)
+    tags = tuple(tag for tag, _, _ in TERMINATION_PANELS.panels)
     write_segment(full, range(5), success=0.8, tags=tags)
     write_segment(ablation, range(3), success=0.8, tags=tags)
     lone = Image.open(plot_training_curves([full], tmp_path / "lone.png", panels=TERMINATION_PANELS))

@@ -96,6 +96,12 @@ def _print_text(description: dict[str, Any]) -> None:
             print(f"{key}: {value}")
 
 
+def device_name(device: str | torch.device) -> str:
+    """The GPU model a benchmark's JSON line names beside its figures (``"cpu"`` on the CPU)."""
+    device = torch.device(device)
+    return torch.cuda.get_device_name(device) if device.type == "cuda" else "cpu"
+
+
 @contextlib.contextmanager
 def stdout_to_stderr() -> Iterator[None]:
     """Send everything written to stdout (Warp's and MuJoCo-Warp's native prints included) to stderr."""

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import matplotlib
 
@@ -145,33 +145,52 @@ def plot_training_curve(run_dir: Path, out: Path, title: str | None = None) -> P
     return _save(figure, title or f"{run_dir.parent.name}/{run_dir.name}", out)
 
 
-COMPARED_PANELS = (
-    (SUCCESS_TAG, "success rate", (0.0, 1.0)),
-    (HELD_TAG, "held to the end", (0.0, 1.0)),
-    (FORCE_TAG, "mean grasp force per pad (N)", (0.0, None)),
-    (REWARD_TAG, "mean episode reward", (None, None)),
+class PanelFigure(NamedTuple):
+    """A figure of runs on shared panels: per panel (tag, axis label, y limits; None: matplotlib's), the default
+    title, where the legend goes and a label for all panels' y axes (None: none)."""
+
+    panels: tuple[tuple[str, str, tuple[float | None, float | None]], ...]
+    title: str
+    legend_loc: str
+    common_ylabel: str | None = None
+
+
+COMPARED_PANELS = PanelFigure(
+    panels=(
+        (SUCCESS_TAG, "success rate", (0.0, 1.0)),
+        (HELD_TAG, "held to the end", (0.0, 1.0)),
+        (FORCE_TAG, "mean grasp force per pad (N)", (0.0, None)),
+        (REWARD_TAG, "mean episode reward", (None, None)),
+    ),
+    title="training curves",
+    legend_loc="lower right",
 )
-"""The panels of the several-run figure: tag, axis label, y limits (None: matplotlib's)."""
-TERMINATION_PANELS = (
-    ("Episode_Termination/object_lost", "object lost", (0.0, 1.0)),
-    ("Episode_Termination/robot_fallen", "robot fallen", (0.0, None)),
-    ("Episode_Termination/trajectory_complete", "trajectory complete", (0.0, 1.0)),
+"""The several-run figure: success, held, grasp force and reward."""
+TERMINATION_PANELS = PanelFigure(
+    panels=(
+        ("Episode_Termination/object_lost", "object lost", (0.0, 1.0)),
+        ("Episode_Termination/robot_fallen", "robot fallen", (0.0, None)),
+        ("Episode_Termination/trajectory_complete", "trajectory complete", (0.0, 1.0)),
+    ),
+    title="how episodes ended",
+    legend_loc="best",
+    common_ylabel="share of the episodes that ended",
 )
-"""The panels of ``--terminations``: how the episodes that ended in an iteration ended (shares of them)."""
+"""``--terminations``: how the episodes that ended in an iteration ended (shares of them)."""
 
 
 def plot_training_curves(
-    run_dirs: list[Path], out: Path, title: str | None = None, panels: tuple = COMPARED_PANELS
+    run_dirs: list[Path], out: Path, title: str | None = None, panels: PanelFigure = COMPARED_PANELS
 ) -> Path:
     """Runs on shared ``panels`` (``COMPARED_PANELS`` or ``TERMINATION_PANELS``), one line per run labelled
     ``<task>/<run>``; returns ``out``. Each run's resumed segments merge as in ``plot_training_curve``."""
     labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
     if len(set(labels)) != len(labels):
         raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
-    runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in panels)) for run_dir in run_dirs]
+    runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in panels.panels)) for run_dir in run_dirs]
     colours = [f"C{index}" for index in range(len(runs))]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(7.5, 2.4 * len(panels) - 0.1), sharex=True)
-    for axis, (tag, ylabel, (bottom, top)) in zip(axes, panels, strict=True):
+    figure, axes = plt.subplots(len(panels.panels), 1, figsize=(7.5, 2.4 * len(panels.panels) - 0.1), sharex=True)
+    for axis, (tag, ylabel, (bottom, top)) in zip(axes, panels.panels, strict=True):
         for label, colour, (series, segment_starts) in zip(labels, colours, runs, strict=True):
             steps = sorted(series[tag])
             if steps:
@@ -184,13 +203,12 @@ def plot_training_curves(
         axis.set_ylabel(ylabel)
         axis.set_ylim(bottom=bottom, top=top)
         axis.grid(alpha=0.3)
-    terminations = panels is TERMINATION_PANELS
     if axes[0].get_legend_handles_labels()[0]:  # a legend only where some run drew a line
-        axes[0].legend(fontsize="small", loc="best" if terminations else "lower right")
+        axes[0].legend(fontsize="small", loc=panels.legend_loc)
     axes[-1].set_xlabel("learning iteration")
-    if terminations:
-        figure.supylabel("share of the episodes that ended")
-    return _save(figure, title or ("how episodes ended" if terminations else "training curves"), out)
+    if panels.common_ylabel:
+        figure.supylabel(panels.common_ylabel)
+    return _save(figure, title or panels.title, out)
 
 
 def main(argv: list[str] | None = None) -> None:
