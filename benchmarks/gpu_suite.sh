@@ -27,14 +27,16 @@
 # (the evaluation then waits for iteration REPRO_TOTAL - 1). PLAN=eval: evaluate.py on each task's exported policy
 # (a repro's earlier in the same plan, else runs/<task>/<RUN>/exported/policy.pt, else the shipped
 # policies/<task>/policy.pt; EPISODES rollouts, 8000), and for the GENERALISE tasks the SCENARIOS too
-# (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. PLAN may list
+# (an unseen object by name, push: extra 5.6 N pushes); summaries and plots come back in eval.tar. EVAL_PHYSICS
+# (FIELD=VALUE words, empty by default) evaluates under those PhysicsCfg fields, e.g. "iterations=10" for a run
+# trained before the cap became 7, so its row is measured in the physics it learnt in. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # A task that a repro earlier in the plan trained but did not finish is not evaluated (EVAL_UNFINISHED=1 evaluates it).
 # PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
 # SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
 # mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
 # PLAN=solver: the solver's iteration cap in the env itself, per SOLVER_SWEEP option (default, physics:FIELD=VALUE;
-# default "default physics:iterations=5 physics:iterations=7"): benchmarks/solver_iterations.py (how many iterations
+# default "default physics:iterations=10 physics:iterations=5"): benchmarks/solver_iterations.py (how many iterations
 # the worlds take under policies/tac_loco, so how long the GPU's capture_while loop runs), benchmarks/env.py
 # --cuda-graph (the replayed env step's speed) and, but for default, evaluate.py of policies/tac_loco with the option
 # (EPISODES rollouts; eval.tar as results/<RUN>/solver_<option>/): whether the cap's speed costs any grasps.
@@ -81,16 +83,17 @@ UPDATE_GRAPH=${UPDATE_GRAPH:-auto}
 PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=profile's, in order
 PROFILE_ENVS=${PROFILE_ENVS:-4096}  # PLAN=profile's env count
 SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:tolerance=1e-4 solver:solver=cg}
-SOLVER_SWEEP=${SOLVER_SWEEP:-default physics:iterations=5 physics:iterations=7}  # PLAN=solver's options
+SOLVER_SWEEP=${SOLVER_SWEEP:-default physics:iterations=10 physics:iterations=5}  # PLAN=solver's options
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
+EVAL_PHYSICS=${EVAL_PHYSICS:-}  # PLAN=eval: PhysicsCfg FIELD=VALUE words every evaluation runs under
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
-export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE SWEEP SOLVER_SWEEP
+export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -378,9 +381,14 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
       mkdir -p "$S/eval/$name"
       step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
         eval.episodes="$EPISODES" eval.out="$S/eval/$name/summary.json" eval.plots_dir="$S/eval/$name" \
-        $(scenario_overrides "$scenario")
+        $(scenario_overrides "$scenario") $(physics_overrides)
     done
   done
+}
+
+physics_overrides() {  # EVAL_PHYSICS's FIELD=VALUE words as the evaluation's env.scene.physics overrides
+  local assignment
+  for assignment in $EVAL_PHYSICS; do echo "env.scene.physics.$assignment"; done
 }
 
 scenario_overrides() {  # base: the training object; sphere, strawberry, ...: an unseen object; push: extra 5.6 N pushes
@@ -529,7 +537,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && graph_override > /dev/null && update_override > /dev/null
 }
 
 check_profile_envs() {  # PROFILE_ENVS is an env count
@@ -559,6 +567,17 @@ check_solver_sweep() {  # each SOLVER_SWEEP option is default or physics:FIELD=V
     case "$option" in
       default | physics:*=*) ;;
       *) echo "SOLVER_SWEEP: bad option '$option'; allowed: default, physics:FIELD=VALUE" >&2; return 2 ;;
+    esac
+  done
+}
+
+check_eval_physics() {  # each EVAL_PHYSICS word is FIELD=VALUE (evaluate.py names a field PhysicsCfg lacks)
+  local assignment
+  for assignment in $EVAL_PHYSICS; do
+    case "$assignment" in
+      [a-z]*=?*) ;;
+      *) echo "EVAL_PHYSICS: bad assignment '$assignment'; allowed: FIELD=VALUE of PhysicsCfg, e.g. iterations=10" >&2
+         return 2 ;;
     esac
   done
 }

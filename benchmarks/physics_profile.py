@@ -48,6 +48,7 @@ import re
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import torch
@@ -75,9 +76,23 @@ def _loop_body(remaining: wp.array[wp.int32], launches: wp.array[wp.int32]):
     launches[0] = launches[0] + 1
 
 
-def conditional_loop_graph(device: str, iterations: int) -> tuple[Callable[[], object], wp.array]:
+@dataclass(frozen=True)
+class ConditionalLoop:
     """A captured graph that sets a counter to ``iterations`` and runs ``_loop_body`` until it reaches 0 inside
-    ``wp.capture_while``, and the (1,) count of body runs it accumulates over its replays."""
+    ``wp.capture_while``; calling it replays the graph. It holds the two buffers the graph's nodes use, since a Warp
+    graph keeps its modules alive but not its arrays: freed, their memory goes back to the pool, which may unmap it."""
+
+    graph: wp.Graph
+    remaining: wp.array
+    launches: wp.array
+    """(1,) count of body runs, accumulated over the replays."""
+
+    def __call__(self) -> None:
+        wp.capture_launch(self.graph)
+
+
+def conditional_loop_graph(device: str, iterations: int) -> ConditionalLoop:
+    """The probe's loop of ``iterations`` body kernels a replay, captured on ``device``."""
     remaining = wp.zeros(1, dtype=wp.int32, device=device)
     launches = wp.zeros(1, dtype=wp.int32, device=device)
 
@@ -87,7 +102,7 @@ def conditional_loop_graph(device: str, iterations: int) -> tuple[Callable[[], o
     with wp.ScopedCapture(device=device) as capture:
         wp.launch(_loop_start, dim=1, inputs=[remaining, iterations], device=device)
         wp.capture_while(remaining, while_body=body)
-    return lambda: wp.capture_launch(capture.graph), launches
+    return ConditionalLoop(capture.graph, remaining, launches)
 
 
 def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, top: int) -> list[dict]:
@@ -269,8 +284,8 @@ def main(argv: list[str] | None = None) -> dict:
 
 
 def _probe_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
-    step, _ = conditional_loop_graph(args.device, args.conditional_probe)
-    return None, step, f"graph replays of a capture_while loop of {args.conditional_probe} kernels", 1
+    loop = conditional_loop_graph(args.device, args.conditional_probe)
+    return None, loop, f"graph replays of a capture_while loop of {args.conditional_probe} kernels", 1
 
 
 def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:

@@ -90,11 +90,11 @@ def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv
 def test_physics_profile_conditional_probe_runs_its_loop_body_the_asked_times_per_replay():
     import warp as wp
 
-    step, launches = load("physics_profile").conditional_loop_graph("cpu", 5)
+    loop = load("physics_profile").conditional_loop_graph("cpu", 5)
     for _ in range(3):
-        step()
+        loop()
     wp.synchronize_device("cpu")
-    assert launches.numpy().tolist() == [15]
+    assert loop.launches.numpy().tolist() == [15]
 
 
 def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_it():
@@ -511,6 +511,23 @@ def test_gpu_suite_evaluates_a_run_in_progress_only_when_asked(tmp_path, eval_un
     skipped = "no_task/r0: trained in this plan but not to iteration 1999; not evaluated (EVAL_UNFINISHED=1 does)"
     assert (skipped in progress) is not eval_unfinished
     assert ("no_task/r0: evaluating" in progress) is eval_unfinished
+
+
+def test_gpu_suite_evaluates_under_the_physics_fields_eval_physics_names(tmp_path):
+    # REPRO_TOTAL: the schedule's length without the python that the shim replaces
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="eval", TASKS="tac_loco",
+                                    RUN="r0", SCENARIOS="", GENERALISE="none", EPISODES="100",
+                                    REPRO_TOTAL="2000", EVAL_PHYSICS="iterations=10 ls_iterations=8")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    assert rows["eval_tac_loco_base"].endswith(
+        "eval.plots_dir=" + str(session / "eval" / "eval_tac_loco_base")
+        + " env.scene.physics.iterations=10 env.scene.physics.ls_iterations=8"), rows
+
+
+@pytest.mark.parametrize("assignment", ["iterations", "=10", "iterations="])
+def test_gpu_suite_refuses_an_eval_physics_word_that_is_no_assignment_before_starting_anything(tmp_path, assignment):
+    result = _refused_start(tmp_path, PLAN="eval", EVAL_PHYSICS=f"iterations=10 {assignment}")
+    assert f"EVAL_PHYSICS: bad assignment '{assignment}'; allowed: FIELD=VALUE of PhysicsCfg" in result.stderr
 
 
 def test_gpu_suite_restores_the_kernel_cache_from_the_parts_folder_kc_parts_names(tmp_path):
