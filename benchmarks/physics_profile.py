@@ -78,7 +78,7 @@ def _loop_body(remaining: wp.array[wp.int32], launches: wp.array[wp.int32]):
 
 @dataclass(frozen=True)
 class ConditionalLoop:
-    """A captured graph that sets a counter to ``iterations`` and runs ``_loop_body`` until it reaches 0 inside
+    """A captured graph that sets a counter to the loop's length and runs ``_loop_body`` until it reaches 0 inside
     ``wp.capture_while``; calling it replays the graph. It holds the two buffers the graph's nodes use, since a Warp
     graph keeps its modules alive but not its arrays: freed, their memory goes back to the pool, which may unmap it."""
 

@@ -43,16 +43,17 @@ def test_pushes_before_the_pull_are_rejected():
 
 
 def test_a_dropped_object_is_pushed_no_more():
-    """Once the grasp monitor latches the loss, the push stops (pushed on through the 2 s grace period, the dropped
-    cylinder flew up to 30 m high), while a held object is pushed."""
+    """From the step after the grasp monitor latches the loss, the push stops (pushed on through the 2 s grace period,
+    the dropped cylinder flew up to 30 m high), while a held object is pushed."""
     env = make_task_env(TASK, 2, "cpu", seed=0, cfg_transform=add_pushes)
     pushes, monitor = env.event_manager.get_term("pushes"), env.termination_manager.get_term("object_lost")
     open_gripper = torch.zeros(env.num_envs, env.num_actions)
     open_gripper[:, env.action_manager.term_slices["gripper"]] = 1.0
     pushed_while_held = False
     for _ in range(60):
+        lost_before = monitor.lost.clone()  # the latch the step's substeps read; it may latch during the step
         env.step(open_gripper)
-        assert bool((pushes.force[monitor.lost] == 0).all()), "a lost object is still pushed"
+        assert bool((pushes.force[lost_before] == 0).all()), "a lost object is still pushed"
         pushed_while_held |= bool((pushes.force[~monitor.lost].norm(dim=1) > 0).any())
     assert bool(monitor.lost.all()), "the open gripper should have dropped both objects"
     assert pushed_while_held, "the pushes act until the loss"

@@ -14,6 +14,7 @@ from test_rl_fake_env import FakeTwoGroupEnv
 
 from tac_loco.envs.registry import make_env
 from tac_loco.rl import TacLocoActor, export_policy, tac_loco_train_cfg
+from tac_loco.rl.checkpoint import load_inference_policy
 from tac_loco.rl.export import export_env_policy
 from tac_loco.robots.go2_wx250s import ACTUATED_JOINTS
 from tac_loco.tasks.tac_loco import TASK_IDS
@@ -124,3 +125,24 @@ def test_env_spec_rebuilds_the_policy_input_term_by_term(tmp_path) -> None:
     assert (obs["tactile"] > 0).any()  # the grasp is felt, so the taxel part of the input was compared too
     with torch.no_grad():
         torch.testing.assert_close(scripted(rebuilt), actor(obs))
+
+
+def test_an_exported_policy_says_when_its_env_runs_other_physics_than_it_learnt_in(tmp_path, capsys) -> None:
+    """policy.json keeps the exporting env's physics; loading the export where the solver cap differs names the key
+    with both values, and loading it where nothing differs says nothing."""
+    cfg = gymnasium.spec(TASK_IDS["tactile"]).kwargs["env_cfg_factory"]()
+    cfg.scene.physics.iterations = 10
+    env = make_env(lambda: cfg, num_envs=1, device="cpu")
+    train_cfg = tac_loco_train_cfg()
+    actor_cfg = {k: v for k, v in train_cfg["actor"].items() if k != "class_name"}
+    actor = TacLocoActor(env.get_observations(), train_cfg["obs_groups"], "actor", env.num_actions, **actor_cfg)
+    paths = export_env_policy(actor, env, tmp_path)
+    assert json.loads(paths["spec"].read_text())["physics"]["iterations"] == 10
+    capsys.readouterr()
+
+    load_inference_policy(paths["torchscript"], env)
+    assert capsys.readouterr().err == ""
+    env.cfg.scene.physics.iterations = 7  # the config another run builds its env from
+    load_inference_policy(paths["torchscript"], env)
+    assert "was trained with other env settings: env.scene.physics.iterations: trained 10, here 7" in (
+        capsys.readouterr().err)

@@ -56,17 +56,22 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
     ee_quat = env.sim.data.body_pose[:, env.sim.ee_body, 3:7]
     out_of_gripper = quat_apply(ee_quat, torch.tensor([1.0, 0.0, 0.0]).expand(4, 3))
     force.anchor[:] = env.sim.data.object_pose[:, :3] + out_of_gripper * torch.tensor([0.0, 0.05, 2.0, 2.0])[:, None]
-    ended = {}
-    for _ in range(130):
+    monitor = env.termination_manager.get_term("object_lost")
+    ended, lost_at = {}, torch.full((4,), -1)
+    for step in range(130):
         _, _, dones, extras = env.step(torch.zeros(4, env.num_actions))
+        lost_at = torch.where((lost_at < 0) & monitor.lost, step, lost_at)
         for env_id in dones.nonzero().flatten().tolist():
             ended.setdefault(env_id, {k: float(v) for k, v in extras["log"].items() if v.numel() == 1})
         if {0, 1} <= set(ended):
             break
+    assert lost_at[:2].tolist() == [-1, -1] and 0 <= int(lost_at[2:].max()) < 25, lost_at  # out within 0.5 s
     lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]
-    for log in lost_early:  # out within a fraction of a second, then the 2 s grace period
-        assert log["Episode_Termination/object_lost"] > 0.0 and log["Metrics/object_lost/held"] < 1.0
-        assert log["Metrics/object_lost/success"] < 1.0
+    for log in lost_early:  # ended before the trajectory: by the loss after its 2 s grace period, or earlier by the
+        # explosion check, whose 1000 rad/s bound a third of the objects the 36 N spring flings about reach at any
+        # solver cap (10 of 32 envs at 7 iterations, 11 of 32 at 10; 600-930 rad/s in others, measured)
+        assert log["Episode_Termination/object_lost"] + log["Episode_Termination/nonfinite"] > 0.0
+        assert log["Metrics/object_lost/held"] < 1.0 and log["Metrics/object_lost/success"] < 1.0
     for log in held:
         assert log["Episode_Termination/trajectory_complete"] > 0.0
         assert log["Metrics/object_lost/held"] == pytest.approx(1.0)

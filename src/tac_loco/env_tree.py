@@ -105,6 +105,16 @@ def apply_env_tree(cfg: ManagerBasedRlEnvCfg, tree: Mapping[str, Any]) -> None:
         setattr(cfg, name, value)
 
 
+def physics_settings(cfg: Any) -> dict[str, Any]:
+    """The plain data of an env config's ``scene.physics`` (solver, contact and step settings), as exports keep it."""
+    return dict(_plain(cfg.scene.physics, "scene.physics"))
+
+
+def physics_differences(trained: Mapping[str, Any], cfg: Any) -> list[str]:
+    """``env_tree_differences`` between the physics settings a policy learnt in and an env config's."""
+    return env_tree_differences({"scene": {"physics": trained}}, {"scene": {"physics": physics_settings(cfg)}})
+
+
 def env_tree_differences(trained: Mapping[str, Any], current: Mapping[str, Any], path: str = "") -> list[str]:
     """The keys whose values differ between two env trees, each as ``env.<key>: trained <value>, here <value>``."""
     differences = []

@@ -119,7 +119,11 @@ def _report_env_differences(path: Path, checkpoint: dict, env) -> None:
     from tac_loco.env_tree import env_settings, env_tree, env_tree_differences
 
     trained = env_settings(saved_tree(checkpoint, "env"))
-    differences = env_tree_differences(trained, env_tree(env.cfg)) if trained else []
+    _report_differences(path, env_tree_differences(trained, env_tree(env.cfg)) if trained else [])
+
+
+def _report_differences(path: Path, differences: list[str]) -> None:
+    """One line on stderr naming the first of ``differences`` (``env.<key>: trained <value>, here <value>``)."""
     if differences:
         shown = "; ".join(differences[:MAX_REPORTED_DIFFERENCES])
         more = len(differences) - MAX_REPORTED_DIFFERENCES
@@ -150,8 +154,12 @@ def _from_exported(scripted: torch.jit.ScriptModule, path: Path, env) -> Policy:
         raise FileNotFoundError(
             f"{str(path)!r} is a TorchScript policy but {str(spec_path)!r} (its input spec) is missing"
         )
-    segments = json.loads(spec_path.read_text())["input"]["segments"]
-    groups = [group for segment in segments for group in segment["groups"]]
+    spec = json.loads(spec_path.read_text())
+    groups = [group for segment in spec["input"]["segments"] for group in segment["groups"]]
+    if "physics" in spec:  # an export before 2026-12-22 does not record it
+        from tac_loco.env_tree import physics_differences
+
+        _report_differences(path, physics_differences(spec["physics"], env.cfg))
 
     def policy(obs: TensorDict) -> torch.Tensor:
         return scripted(torch.cat([obs[group].flatten(1) for group in groups], dim=1))

@@ -167,6 +167,7 @@ def export_policy(
     joint_names: Sequence[str] | None = None,
     group_terms: Mapping[str, list[dict[str, Any]]] | None = None,
     tactile: Mapping[str, Any] | None = None,
+    physics: Mapping[str, Any] | None = None,
 ) -> dict[str, Path]:
     """Write ``policy.pt`` (TorchScript), ``policy.onnx`` and ``policy.json`` to ``out_dir``; return their paths.
 
@@ -174,7 +175,8 @@ def export_policy(
     then gripper: 18 actions leave the gripper out). ``action_scale`` is one value or one per joint,
     ``default_joint_pos`` a joint -> angle mapping or a sequence in action order. ``group_terms``
     (``env_observation_terms``) adds the per-term layout of the input to the spec, ``tactile`` (``tactile_spec``)
-    the taxel ordering and normalisation.
+    the taxel ordering and normalisation, ``physics`` (``env_tree.physics_settings``) the simulator settings the
+    policy learnt in, which ``play.py`` and ``evaluate.py`` compare with their env's.
     """
     actor = _actor_of(runner_or_policy)
     scripted_model, onnx_model = _deploy_modules(actor)
@@ -219,6 +221,8 @@ def export_policy(
         "output": {"name": OUTPUT_NAME, "dim": num_actions, "dtype": "float32"},
         "actions": actions,
     }
+    if physics is not None:
+        spec["physics"] = dict(physics)
     atomic_write_text(paths["spec"], json.dumps(spec, indent=2))
     return paths
 
@@ -263,7 +267,10 @@ def export_env_policy(
     runner_or_policy: OnPolicyRunner | ExportableActor, env, out_dir: str | Path
 ) -> dict[str, Path]:
     """``export_policy`` with the action mapping (joint order, scales, default pose) of ``env``'s action terms, the
-    per-term layout of its observations and its tactile sensor's ordering and normalisation."""
+    per-term layout of its observations, its tactile sensor's ordering and normalisation and its physics settings
+    (the training env's, from ``train.py`` and from ``tac_loco.export``, which builds the checkpoint's env)."""
+    from tac_loco.env_tree import physics_settings
+
     scale = [term.scale for term in env.cfg.actions.values() for _ in term.joint_names]
     joints = [joint for term in env.cfg.actions.values() for joint in term.joint_names]
     default = dict(zip(env.sim.joint_names, env.sim.default_joint_pos.tolist(), strict=True))
@@ -275,5 +282,6 @@ def export_env_policy(
         joint_names=joints,
         group_terms=env_observation_terms(env),
         tactile=tactile_spec(env),
+        physics=physics_settings(env.cfg),
     )
 

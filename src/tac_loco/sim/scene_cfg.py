@@ -20,7 +20,7 @@ class PhysicsCfg:
     iterations: int = 7
     """The constraint solver's iteration cap. On a GPU every world waits for the slowest one's iterations, and at
     4096 envs under a policy that one hits the cap at every step: 7 instead of 10 made the replayed env step 10.8 %
-    faster with the same evaluation of the shipped policy (docs/physics.md, "Solver"). Runs before 2026-12-22
+    faster on an H100 with the same evaluation of the shipped policy (docs/physics.md, "Solver"). Runs before 2026-12-22
     trained with 10, which a resumed run keeps from its checkpoint."""
     ls_iterations: int = 10
     cone: str = "elliptic"
