@@ -19,6 +19,8 @@ update with TF32 matmuls (``train.tf32``: about 1e-3 relative error per matmul, 
 warm-up iterations include the compile. ``--cuda-graph-update`` replays each PPO update as one captured CUDA graph
 (``train.cuda_graph_update``): the first iteration trains only the history encoder (an adaptation iteration), the
 second runs the first PPO update eagerly and the third captures it, so it needs ``--warmup 3`` or more.
+``--physics FIELD=VALUE`` (repeatable) sets a ``PhysicsCfg`` field of the task's scene, e.g. ``iterations=10`` for
+the solver cap the runs before 2026-12-22 trained with, beside the default's figure on the same GPU.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ import torch.distributed
 
 from tac_loco.envs.manager_based_rl_env_cfg import ManagerBasedRlEnvCfg
 from tac_loco.inspect import device_name, stdout_to_stderr
-from tac_loco.launch import make_task_env, rank_device, torchrun_ranks
+from tac_loco.launch import make_task_env, physics_transform, rank_device, torchrun_ranks
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -50,6 +52,8 @@ def main(argv: list[str] | None = None) -> dict:
                         help="torch.compile the pure-torch managers (env.compile_managers)")
     parser.add_argument("--cuda-graph-update", action="store_true",
                         help="replay each PPO update as one CUDA graph (train.cuda_graph_update; CUDA only)")
+    parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
+                        help="set a PhysicsCfg field of the task's scene (e.g. iterations=10)")
     args = parser.parse_args(argv)
     if args.cuda_graph and args.warmup < 2:
         parser.error(f"--cuda-graph needs --warmup >= 2 (an eager rollout, then the capture), got {args.warmup}")
@@ -58,6 +62,10 @@ def main(argv: list[str] | None = None) -> dict:
             f"--cuda-graph-update needs --warmup >= 3 (an adaptation iteration, an eager PPO update, then the "
             f"capture), got {args.warmup}"
         )
+    try:
+        set_physics, physics_fields = physics_transform(args.physics)
+    except ValueError as error:
+        parser.error(str(error))
     ranks = torchrun_ranks()
     device = rank_device(args.device, ranks)
 
@@ -66,7 +74,9 @@ def main(argv: list[str] | None = None) -> dict:
 
     with stdout_to_stderr():  # rsl_rl and Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
-        env = make_task_env(args.task, args.num_envs, device, seed=ranks.rank, cfg_transform=_compiled(args))
+        env = make_task_env(
+            args.task, args.num_envs, device, seed=ranks.rank, cfg_transform=_env_edits(args, set_physics)
+        )
         train_cfg = rl_cfg(args.task)(
             env.cfg,
             logger="tensorboard",
@@ -96,6 +106,8 @@ def main(argv: list[str] | None = None) -> dict:
         "tf32": args.tf32,
         "compile_managers": args.compile_managers,
         "cuda_graph_update": args.cuda_graph_update,
+        "physics": physics_fields,
+        "iterations_cap": env.cfg.scene.physics.iterations,
         "build_s": round(build_s, 3),
         "iteration_s": round(elapsed / args.iterations, 4),
         "env_steps_per_s": round(steps / elapsed, 1),
@@ -112,11 +124,17 @@ def main(argv: list[str] | None = None) -> dict:
     return result
 
 
-def _compiled(args: argparse.Namespace) -> Callable[[ManagerBasedRlEnvCfg], None] | None:
-    """The env config edit of ``--compile-managers``, or None."""
-    if not args.compile_managers:
-        return None
-    return lambda cfg: setattr(cfg, "compile_managers", True)
+def _env_edits(
+    args: argparse.Namespace, set_physics: Callable[[ManagerBasedRlEnvCfg], None]
+) -> Callable[[ManagerBasedRlEnvCfg], None]:
+    """The env config edits of ``--physics`` and ``--compile-managers``."""
+
+    def edit(cfg: ManagerBasedRlEnvCfg) -> None:
+        set_physics(cfg)
+        if args.compile_managers:
+            cfg.compile_managers = True
+
+    return edit
 
 
 def _synchronize(device: str, distributed: bool) -> None:

@@ -40,6 +40,9 @@ def load(name: str):
          {"compile_s", "compiled_env_steps_per_s", "compiled_physics_share"}),
         ("train", ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"],
          {"env_steps_per_s", "iteration_s", "build_s", "device", "num_envs", "gpu_memory_gb", "gpu_used_gb"}),
+        ("train", ["--num-envs", "1", "--iterations", "1", "--warmup", "0", "--device", "cpu", "--physics",
+                   "iterations=3"],
+         {"env_steps_per_s", "physics", "iterations_cap"}),
     ],
 )
 def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
@@ -47,6 +50,8 @@ def test_benchmark_prints_one_json_line(name, argv, keys, capsys):
     printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
     assert len(printed) == 1 and json.loads(printed[0]) == result
     assert keys <= set(result) and result["env_steps_per_s"] > 0
+    if "--physics" in argv:  # the option reaches the scene the benchmark built
+        assert result["physics"] == {"iterations": 3} and result["iterations_cap"] == 3
 
 
 def test_solver_iterations_counts_every_world_within_the_cap_the_physics_option_sets(capsys):
@@ -61,7 +66,7 @@ def test_solver_iterations_counts_every_world_within_the_cap_the_physics_option_
     assert result["at_cap_fraction"] == pytest.approx(histogram[2], abs=1e-4)
 
 
-@pytest.mark.parametrize("name", ["solver_iterations", "env"])
+@pytest.mark.parametrize("name", ["solver_iterations", "env", "train"])
 def test_a_benchmark_refuses_a_physics_option_that_is_no_field_naming_the_allowed(name, capsys):
     with pytest.raises(SystemExit):
         load(name).main(["--num-envs", "1", "--device", "cpu", "--physics", "iteration=5"])
@@ -374,7 +379,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
     ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout conditional"),
-    ("UPDATE_BENCH", "tf32 8192", "base tf32 16384"),
+    ("UPDATE_BENCH", "tf32 8192", "base tf32 16384 cap10"),
     ("EVAL_BASE", "0 yes", "0 1"),
 ])
 def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_path, setting: str, value: str,
@@ -656,6 +661,15 @@ def test_gpu_suite_sweep_runs_one_physics_benchmark_per_option_with_its_flag(tmp
 def test_gpu_suite_refuses_a_solver_option_the_env_cannot_take_before_starting_anything(tmp_path, option: str):
     result = _refused_start(tmp_path, PLAN="solver", SOLVER_SWEEP=f"default {option}")
     assert f"SOLVER_SWEEP: bad option '{option}'; allowed: default, physics:FIELD=VALUE" in result.stderr
+
+
+def test_gpu_suite_update_plan_times_the_old_solver_cap_beside_the_default_when_asked(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="update", UPDATE_BENCH="cap10")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    train = "benchmarks/train.py --device cuda:0 --warmup 3 --cuda-graph --num-envs 4096 --iterations 6"
+    assert rows["update_train_4096"] == f"{train} --cuda-graph-update"
+    assert rows["update_tf32_cap10_train_4096"] == f"{train} --cuda-graph-update --tf32 --physics iterations=10"
+    assert "update_tf32_train_4096" not in rows and "update_train_16384" not in rows
 
 
 def test_gpu_suite_solver_plan_counts_times_and_evaluates_each_option_but_the_default(tmp_path):
