@@ -205,6 +205,10 @@ def test_summary_holds_every_figure_with_exact_counts(evaluation):
     assert all(s <= h for s, h in zip(per_episode["success"], per_episode["held"], strict=True))
     assert summary["pull_released_rate"] == pytest.approx(sum(per_episode["pull_released"]) / EPISODES)
     assert any(summary["terminations"][name] > 0 for name in ("trajectory_complete", "time_out", "object_lost"))
+    for name, share in summary["terminations"].items():  # each episode's ending, by index
+        episodes = summary["episodes_ended_by"][name]
+        assert len(episodes) == round(share * EPISODES) and all(0 <= index < EPISODES for index in episodes), name
+    assert {index for episodes in summary["episodes_ended_by"].values() for index in episodes} == set(range(EPISODES))
     assert [trace["env"] for trace in summary["traces"]] == [0, 1]
     for trace in summary["traces"]:
         assert len(trace["time_s"]) > 0

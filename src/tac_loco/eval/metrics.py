@@ -73,8 +73,9 @@ def summarize(
 
     ``per_episode`` maps ``success``, ``held``, ``pull_released``, ``progress_at_failure`` and ``DISTRIBUTION_KEYS``
     to (episodes,) tensors;
-    ``ended_by`` (episodes, terms) flags the terminations that fired on each episode's last step; ``traces`` holds
-    ``TraceProbe.traces`` (tensors become JSON lists).
+    ``ended_by`` (episodes, terms) flags the terminations that fired on each episode's last step (their shares,
+    and per term the indices of its episodes into ``per_episode``: which episodes a rare ending, a non-finite state
+    say, hit); ``traces`` holds ``TraceProbe.traces`` (tensors become JSON lists).
     """
     success = per_episode["success"]
     distributions = {key: distribution(per_episode[key]) for key in DISTRIBUTION_KEYS}
@@ -90,6 +91,9 @@ def summarize(
         "terminations": {
             name: float(ended_by[:, column].double().mean()) for column, name in enumerate(termination_names)
         },
+        "episodes_ended_by": {
+            name: ended_by[:, column].nonzero().flatten().tolist() for column, name in enumerate(termination_names)
+        },
         "retention": retention_curve(per_episode["progress_at_failure"], per_episode["held"]),
         "distributions": distributions,
         "traces": [
@@ -102,7 +106,8 @@ def summarize(
 
 def headline(summary: dict[str, Any]) -> dict[str, Any]:
     """The summary without its long lists (per-episode values, traces, curves), for the console."""
-    short = {key: value for key, value in summary.items() if key not in ("retention", "traces", "per_episode")}
+    long_lists = ("retention", "traces", "per_episode", "episodes_ended_by")
+    short = {key: value for key, value in summary.items() if key not in long_lists}
     short["distributions"] = {
         key: {name: value[name] for name in ("mean", "quantiles") if name in value}
         for key, value in summary["distributions"].items()
