@@ -40,6 +40,10 @@
 # the worlds take under policies/tac_loco, so how long the GPU's capture_while loop runs), benchmarks/env.py
 # --cuda-graph (the replayed env step's speed) and, but for default, evaluate.py of policies/tac_loco with the option
 # (EPISODES rollouts; eval.tar as results/<RUN>/solver_<option>/): whether the cap's speed costs any grasps.
+# PLAN=scaling (issue 16): the graphed training benchmark under torchrun (python -m torch.distributed.run
+# --standalone) on each SCALING_RANKS count of GPUs (default "1 2 4 8"; a count above the machine's is skipped and
+# named in progress.txt), SCALING_ENVS envs per rank (default 4096); suite_report.py tables each count's scaling
+# efficiency against the one-rank line.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -85,6 +89,8 @@ PROFILES=${PROFILES:-eager compiled graph physics env_physics rollout}  # PLAN=p
 PROFILE_ENVS=${PROFILE_ENVS:-4096}  # PLAN=profile's env count
 SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:tolerance=1e-4 solver:solver=cg}
 SOLVER_SWEEP=${SOLVER_SWEEP:-default physics:iterations=10 physics:iterations=5}  # PLAN=solver's options
+SCALING_RANKS=${SCALING_RANKS:-1 2 4 8}  # PLAN=scaling's rank counts
+SCALING_ENVS=${SCALING_ENVS:-4096}  # PLAN=scaling's envs per rank
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -95,6 +101,7 @@ RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
+export SCALING_RANKS SCALING_ENVS
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -244,6 +251,20 @@ graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training 
       --physics iterations=10 ;; esac
   case " $UPDATE_BENCH " in *" 16384 "*)
     step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update ;; esac
+}
+
+scaling() {  # PLAN=scaling: torchrun's training throughput on each SCALING_RANKS count of this machine's GPUs
+  local gpus ranks
+  gpus=$(nvidia-smi -L 2>/dev/null | grep -c '^GPU')
+  nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >> "$S/log.txt"
+  for ranks in $SCALING_RANKS; do
+    if [ "$ranks" -gt "$gpus" ]; then
+      echo "$(date +%T) scaling: $ranks ranks need $ranks GPUs, this machine has $gpus; skipped" >> "$S/progress.txt"
+      continue
+    fi
+    step "scaling_train_$ranks" 300 python -m torch.distributed.run --standalone --nproc_per_node="$ranks" \
+      benchmarks/train.py --num-envs "$SCALING_ENVS" --iterations 6 --warmup 2 --device cuda --cuda-graph
+  done
 }
 
 compiled() {  # env.compile_managers: the env step eager / compiled / compiled and replayed in one process, its tests,
@@ -528,7 +549,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep solver"
+PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep solver scaling"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -541,7 +562,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384 cap10" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && check_scaling && graph_override > /dev/null && update_override > /dev/null
 }
 
 check_profile_envs() {  # PROFILE_ENVS is an env count
@@ -573,6 +594,18 @@ check_solver_sweep() {  # each SOLVER_SWEEP option is default or physics:FIELD=V
       *) echo "SOLVER_SWEEP: bad option '$option'; allowed: default, physics:FIELD=VALUE" >&2; return 2 ;;
     esac
   done
+}
+
+check_scaling() {  # SCALING_RANKS holds rank counts and SCALING_ENVS an env count, each a whole number >= 1
+  local ranks
+  for ranks in $SCALING_RANKS; do
+    case "$ranks" in
+      '' | *[!0-9]* | 0*) echo "SCALING_RANKS: bad rank count '$ranks'; allowed: whole numbers >= 1" >&2; return 2 ;;
+    esac
+  done
+  case "$SCALING_ENVS" in
+    '' | *[!0-9]* | 0*) echo "SCALING_ENVS: bad env count '$SCALING_ENVS'; allowed: a whole number >= 1" >&2; return 2 ;;
+  esac
 }
 
 check_eval_physics() {  # each EVAL_PHYSICS word is FIELD=VALUE (evaluate.py names a field PhysicsCfg lacks)
@@ -613,6 +646,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       share) share ;;
       sweep) sweep ;;
       solver) solver_sweep ;;
+      scaling) scaling ;;
     esac
   done
   touch "$S/plan.done"

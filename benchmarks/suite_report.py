@@ -11,8 +11,10 @@ from pathlib import Path
 
 ENV_COLUMNS = ("num_envs", "physics", "env_steps_per_s", "physics_env_steps_per_s", "graph_env_steps_per_s",
                "manager_overhead", "host_syncs", "build_s")
-TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "env_steps_per_s", "iteration_s", "collect_s",
-                 "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
+TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "iterations_cap", "env_steps_per_s",
+                 "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
+SCALING_SETUP = ("task", "num_envs", "cuda_graph", "cuda_graph_update", "tf32", "iterations_cap", "device_name")
+"""What a training line shares with the one-rank line it is scaled against (``num_envs`` is per rank)."""
 PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
                    "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step", "idle_ms_per_step",
                    "loop_body_launches_per_step")
@@ -29,6 +31,35 @@ def table(rows: list[dict], columns: tuple[str, ...]) -> str:
         result = row.get("result") or {}
         values = [json.dumps(result.get(column)) if column in result else "-" for column in columns]
         lines.append(f"| {row['step']} | {row['rc']} | " + " | ".join(values) + " |")
+    return "\n".join(lines)
+
+
+def scaling_efficiencies(results: list[dict]) -> list[float | None]:
+    """Per training result, its scaling efficiency (issue 16): its env-steps/s of all ranks over ``world_size``
+    times the env-steps/s of the one-rank result of the same setup (``SCALING_SETUP``); None without one."""
+    one_rank = {
+        tuple(result.get(key) for key in SCALING_SETUP): result["env_steps_per_s"]
+        for result in results
+        if result.get("world_size") == 1 and result.get("env_steps_per_s")
+    }
+    efficiencies: list[float | None] = []
+    for result in results:
+        baseline = one_rank.get(tuple(result.get(key) for key in SCALING_SETUP))
+        ranks, rate = result.get("world_size"), result.get("env_steps_per_s")
+        efficiencies.append(round(rate / (ranks * baseline), 3) if baseline and ranks and rate else None)
+    return efficiencies
+
+
+def scaling_table(rows: list[dict]) -> str:
+    """The training steps with their rank count, per-rank envs, throughput and scaling efficiency."""
+    results = [row.get("result") or {} for row in rows]
+    header = ("ranks", "envs per rank", "env-steps/s (all ranks)", "scaling efficiency", "GPU memory per rank (GB)")
+    lines = ["| step | rc | " + " | ".join(header) + " |", "|" + " --- |" * (len(header) + 2)]
+    for row, result, efficiency in zip(rows, results, scaling_efficiencies(results), strict=True):
+        values = [result.get("world_size"), result.get("num_envs"), result.get("env_steps_per_s"), efficiency,
+                  result.get("gpu_memory_gb")]
+        shown = " | ".join("-" if value is None else str(value) for value in values)
+        lines.append(f"| {row['step']} | {row['rc']} | {shown} |")
     return "\n".join(lines)
 
 
@@ -57,6 +88,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"GPU: {', '.join(sorted(n for n in names if n))}\n")
     print(table(kinds["env"], ENV_COLUMNS), "\n")
     print(table(kinds["train"], TRAIN_COLUMNS), "\n")
+    if any((row.get("result") or {}).get("world_size", 1) > 1 for row in kinds["train"]):
+        print(scaling_table(kinds["train"]), "\n")
     print(table(kinds["profile"], PROFILE_COLUMNS), "\n")
     print(table(kinds["solver"], SOLVER_COLUMNS), "\n")
     for row in kinds["profile"]:

@@ -190,11 +190,56 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith("GPU: GPU X\n")
     assert "| env_4096 | 0 | 4096 | - | 5 | - | - | 0.2 | [] | - |" in out
-    assert "| train_4096 | 0 | - | - | - | - | - | - | - | 0.5 | - | - | - |" in out
+    assert "| train_4096 | 0 | - | - | - | - | - | - | - | - | 0.5 | - | - | - |" in out
+    assert "scaling efficiency" not in out  # one rank only: no scaling table
     assert "- profile_4096 (rc 124, 90 s): null" in out
     assert '| profile_env_eager | 0 | "env_profile" | false | false | 14.1 | 13.9 | 11.2 | 2.7 | 700.0 | - | - |' in out
     assert '| solver_physics_iterations_5 | 0 | 4096 | {"iterations": 5} | 5 | - | - | 5.0 | - | - | 1.0 | - |' in out
     assert "- profile_env_eager, top kernels by share of kernel time: a 60.0 %, b 10.5 %" in out
+
+
+def test_suite_report_scales_each_multi_rank_line_against_the_one_rank_line_of_its_setup():
+    setup = {"benchmark": "train", "task": "T", "num_envs": 4096, "cuda_graph": True, "device_name": "GPU X"}
+    results = [
+        {**setup, "world_size": 1, "env_steps_per_s": 100.0},
+        {**setup, "world_size": 2, "env_steps_per_s": 190.0},
+        {**setup, "world_size": 8, "env_steps_per_s": 640.0},
+        {**setup, "world_size": 2, "env_steps_per_s": 150.0, "num_envs": 2048},  # no one-rank line at 2048 envs
+    ]
+    assert load("suite_report").scaling_efficiencies(results) == [1.0, 0.95, 0.8, None]
+
+
+def test_suite_report_prints_the_scaling_table_when_a_line_has_several_ranks(tmp_path, capsys):
+    setup = {"benchmark": "train", "num_envs": 4096, "device_name": "GPU X", "gpu_memory_gb": 1.8}
+    rows = [{"step": f"scaling_train_{k}", "rc": 0, "wall_s": 60,
+             "result": {**setup, "world_size": k, "env_steps_per_s": rate}} for k, rate in ((1, 200.0), (2, 360.0))]
+    results = tmp_path / "results.jsonl"
+    results.write_text("".join(json.dumps(row) + "\n" for row in rows))
+    load("suite_report").main([str(results)])
+    out = capsys.readouterr().out
+    assert "| scaling_train_1 | 0 | 1 | 4096 | 200.0 | 1.0 | 1.8 |" in out
+    assert "| scaling_train_2 | 0 | 2 | 4096 | 360.0 | 0.9 | 1.8 |" in out
+
+
+def test_gpu_suite_scaling_plan_runs_torchrun_for_each_rank_count_the_machine_has(tmp_path):
+    shim = tmp_path / "bin"
+    shim.mkdir()
+    (shim / "nvidia-smi").write_text('#!/bin/sh\n[ "$1" = -L ] && printf "GPU 0: X\\nGPU 1: X\\n"\nexit 0\n')
+    (shim / "nvidia-smi").chmod(0o755)
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="scaling",
+                                    SCALING_RANKS="1 2 4", SCALING_ENVS="512")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    command = "benchmarks/train.py --num-envs 512 --iterations 6 --warmup 2 --device cuda --cuda-graph"
+    assert rows == {f"scaling_train_{k}": f"-m torch.distributed.run --standalone --nproc_per_node={k} {command}"
+                    for k in (1, 2)}
+    assert "scaling: 4 ranks need 4 GPUs, this machine has 2; skipped" in (session / "progress.txt").read_text()
+
+
+@pytest.mark.parametrize(("setting", "value"), [("SCALING_RANKS", "1 two"), ("SCALING_RANKS", "0"),
+                                                ("SCALING_ENVS", "4k")])
+def test_gpu_suite_refuses_a_bad_scaling_setting_before_starting_anything(tmp_path, setting: str, value: str):
+    result = _refused_start(tmp_path, PLAN="scaling", **{setting: value})
+    assert f"{setting}: bad" in result.stderr
 
 
 def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
@@ -367,7 +412,7 @@ def _refused_start(tmp_path: Path, **settings: str) -> subprocess.CompletedProce
 def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
     result = _refused_start(tmp_path, PLAN=plan)
     assert f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep solver" in (
+    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep solver scaling" in (
         result.stderr)
 
 
@@ -630,10 +675,10 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
 
 
 def _run_with_python_shim(tmp_path: Path, script: str, **settings: str) -> Path:
-    """``gpu_suite.sh run`` with ``settings``, every ``python`` it calls replaced by the shell line ``script``;
-    returns the session folder."""
+    """``gpu_suite.sh run`` with ``settings``, every ``python`` it calls replaced by the shell line ``script`` (other
+    commands a test shims beforehand go in the same ``tmp_path / "bin"``); returns the session folder."""
     shim = tmp_path / "bin"
-    shim.mkdir()
+    shim.mkdir(exist_ok=True)
     (shim / "python").write_text(f"#!/bin/sh\n{script}\n")
     (shim / "python").chmod(0o755)
     session = tmp_path / "session"
