@@ -43,7 +43,10 @@
 # PLAN=scaling (issue 16): the graphed training benchmark under torchrun (python -m torch.distributed.run
 # --standalone) on each SCALING_RANKS count of GPUs (default "1 2 4 8"; a count above the machine's is skipped and
 # named in progress.txt), SCALING_ENVS envs per rank (default 4096); suite_report.py tables each count's scaling
-# efficiency against the one-rank line.
+# efficiency against the one-rank line. For the training comparison, a repro on several ranks: REPRO_RANKS (default
+# 1) launches train.py under torchrun on that many GPUs, REPRO_ENVS (default: train.py's 4096) envs per rank, the
+# update eager (train.cuda_graph_update refuses several ranks); e.g. REPRO_RANKS=2 REPRO_ENVS=2048 RUN=scale_k2
+# against REPRO_RANKS=1 REPRO_ENVS=4096 RUN=scale_k1, then training_curve.py --scaling on both runs.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -91,6 +94,8 @@ SWEEP=${SWEEP:-default physics:iterations=5 physics:ls_iterations=5 solver:toler
 SOLVER_SWEEP=${SOLVER_SWEEP:-default physics:iterations=10 physics:iterations=5}  # PLAN=solver's options
 SCALING_RANKS=${SCALING_RANKS:-1 2 4 8}  # PLAN=scaling's rank counts
 SCALING_ENVS=${SCALING_ENVS:-4096}  # PLAN=scaling's envs per rank
+REPRO_RANKS=${REPRO_RANKS:-1}  # repro's ranks (torchrun above 1)
+REPRO_ENVS=${REPRO_ENVS:-}  # repro's envs per rank; empty: train.py's default
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -101,7 +106,7 @@ RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
-export SCALING_RANKS SCALING_ENVS
+export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -353,9 +358,15 @@ soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 env
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
   # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU, auto does when an earlier PLAN=share gained >= 15 %
-  local task latest resume total left graph_flag update_flag
+  local task latest resume total left graph_flag update_flag launcher envs
   graph_flag=$(graph_override) || return 2
   update_flag=$(update_override) || return 2
+  launcher=(python) envs=()
+  if [ "$REPRO_RANKS" -gt 1 ]; then
+    launcher=(python -m torch.distributed.run --standalone --nproc_per_node="$REPRO_RANKS")
+    update_flag=train.cuda_graph_update=false
+  fi
+  [ -n "$REPRO_ENVS" ] && envs=(env.num_envs="$REPRO_ENVS")
   total=$(schedule_total)
   for task in $TASKS; do
     resume=() left=$total
@@ -371,9 +382,9 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
       mkdir -p "$S/logs/$task/$RUN" && cp "runs/$task/$RUN/$latest" "$S/logs/$task/$RUN/"
       resume=(train.resume="$S/logs/$task/$RUN/$latest" train.fresh_envs=true)
     fi
-    step "train_$task" $(limit "$REPRO_MIN" 240) python train.py task="$task" schedule=short seed="${SEED:-0}" \
-      train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" train.save_interval=50 \
-      train.max_iterations="$left" "$graph_flag" "$update_flag" "${resume[@]}" &
+    step "train_$task" $(limit "$REPRO_MIN" 240) "${launcher[@]}" train.py task="$task" schedule=short \
+      seed="${SEED:-0}" train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" \
+      train.save_interval=50 train.max_iterations="$left" "$graph_flag" "$update_flag" "${envs[@]}" "${resume[@]}" &
     parallel_repro || wait
   done
   wait
@@ -605,6 +616,12 @@ check_scaling() {  # SCALING_RANKS holds rank counts and SCALING_ENVS an env cou
   done
   case "$SCALING_ENVS" in
     '' | *[!0-9]* | 0*) echo "SCALING_ENVS: bad env count '$SCALING_ENVS'; allowed: a whole number >= 1" >&2; return 2 ;;
+  esac
+  case "$REPRO_RANKS" in
+    '' | *[!0-9]* | 0*) echo "REPRO_RANKS: bad rank count '$REPRO_RANKS'; allowed: a whole number >= 1" >&2; return 2 ;;
+  esac
+  case "$REPRO_ENVS" in
+    *[!0-9]* | 0*) echo "REPRO_ENVS: bad env count '$REPRO_ENVS'; allowed: empty or a whole number >= 1" >&2; return 2 ;;
   esac
 }
 

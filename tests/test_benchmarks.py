@@ -488,6 +488,33 @@ def test_gpu_suite_repro_continues_a_finished_run_past_the_schedule_to_repro_tot
     assert f"train.resume={session}/logs/no_task/r0/model_1999.pt train.fresh_envs=true" in call
 
 
+@pytest.mark.parametrize(("ranks", "envs", "launcher", "update"), [
+    ("1", "", "train.py task=no_task", "train.cuda_graph_update=true"),  # UPDATE_GRAPH's; train.py's envs
+    ("2", "2048", "-m torch.distributed.run --standalone --nproc_per_node=2 train.py task=no_task",
+     "train.cuda_graph_update=false env.num_envs=2048"),
+])
+def test_gpu_suite_repro_trains_on_the_ranks_and_envs_it_is_given(tmp_path, ranks, envs, launcher, update):
+    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
+    repo.mkdir()
+    bin_dir.mkdir()
+    (bin_dir / "python").write_text(f'#!/bin/bash\necho "$@" >> {tmp_path / "calls"}\n')
+    (bin_dir / "python").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
+           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task", "RUN": "r0", "CUDA_GRAPH": "true",
+           "UPDATE_GRAPH": "true", "REPRO_TOTAL": "2000", "REPRO_RANKS": ranks, "REPRO_ENVS": envs}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    call = (tmp_path / "calls").read_text()
+    assert call.startswith(launcher + " schedule=short") and f"train.cuda_graph=true {update}" in call
+    assert ("env.num_envs" in call) is bool(envs)
+
+
+@pytest.mark.parametrize(("setting", "value"), [("REPRO_RANKS", "two"), ("REPRO_RANKS", "0"), ("REPRO_ENVS", "-1")])
+def test_gpu_suite_refuses_a_bad_repro_rank_or_env_count(tmp_path, setting: str, value: str):
+    result = _refused_start(tmp_path, PLAN="repro", **{setting: value})
+    assert f"{setting}: bad" in result.stderr
+
+
 @pytest.mark.parametrize("total", ["2k", "0", "-5"])
 def test_gpu_suite_refuses_a_repro_total_that_is_no_iteration_count(tmp_path, total: str):
     result = _refused_start(tmp_path, PLAN="repro", REPRO_TOTAL=total)

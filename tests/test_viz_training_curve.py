@@ -9,6 +9,7 @@ from torch.utils.tensorboard import SummaryWriter
 from tac_loco.viz.training_curve import (
     FORCE_TAG,
     HELD_TAG,
+    PERF_TAGS,
     REWARD_TAG,
     SUCCESS_TAG,
     TERMINATION_PANELS,
@@ -17,6 +18,7 @@ from tac_loco.viz.training_curve import (
     plot_training_curve,
     plot_training_curves,
     read_scalars,
+    training_progress,
 )
 
 
@@ -129,3 +131,26 @@ def test_terminations_draw_how_the_episodes_of_each_run_ended(tmp_path):
     main([str(silent), "--terminations", "--out", str(tmp_path / "none.png")])
     assert Image.open(tmp_path / "none.png").tobytes() != lone.tobytes()
 
+
+
+def test_training_progress_sums_each_iterations_steps_and_time():
+    fps, collect, learn = PERF_TAGS
+    series = {fps: {0: 1000.0, 1: 2000.0, 2: 500.0}, collect: {0: 0.5, 1: 0.4, 2: 1.0}, learn: {0: 0.5, 1: 0.1, 2: 1.0}}
+    assert training_progress(series) == {0: (1000.0, 1.0), 1: (2000.0, 1.5), 2: (3000.0, 3.5)}
+    del series[learn][1]  # an iteration a tag lacks is left out, the sums go on
+    assert training_progress(series) == {0: (1000.0, 1.0), 2: (2000.0, 3.0)}
+
+
+def test_scaling_draws_success_against_steps_and_time_for_each_run(tmp_path, capsys):
+    runs = [tmp_path / "tac_loco" / "scale_k1", tmp_path / "tac_loco" / "scale_k2"]
+    for rate, run in zip((1000.0, 1900.0), runs, strict=True):
+        writer = SummaryWriter(log_dir=str(run))
+        for it in range(5):
+            for tag, value in zip((SUCCESS_TAG, *PERF_TAGS), (0.2 * it, rate, 0.8, 0.2), strict=True):
+                writer.add_scalar(tag, value, it)
+        writer.close()
+    out = tmp_path / "scaling.png"
+    main([str(run) for run in runs] + ["--scaling", "--out", str(out)])
+    assert capsys.readouterr().out.strip() == str(out) and Image.open(out).size[0] > 400
+    with pytest.raises(SystemExit):  # one figure kind at a time
+        main([str(runs[0]), "--scaling", "--terminations", "--out", str(out)])

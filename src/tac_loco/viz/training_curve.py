@@ -13,6 +13,11 @@ so the variants' learning compares at a glance (a run that never logged a scalar
 Each run's resumed segments are marked in its colour: a call resumed with fresh envs (``train.fresh_envs``) logs, in
 its first iterations, only the episodes that ended early, so its curve dips there.
 
+``--scaling`` draws, for one run or several (one GPU against several, issue 16), the success rate against the env
+steps and against the training time instead: both summed over the iterations from rsl_rl's ``Perf/total_fps`` (all
+ranks' steps over the iteration's collection and learning time) and ``Perf/collection_time`` /
+``Perf/learning_time``, so they count training, not start-up or evaluation.
+
 ``--terminations`` draws, for one run or several, how the episodes that ended in each iteration ended instead: the
 share ended by losing the object, by a fall, and by running to the trajectory's end (``Episode_Termination/<term>``,
 the termination manager's share of the envs reset in a step, averaged over the iteration): the paper's figure of
@@ -47,6 +52,8 @@ HELD_TAG = "Metrics/object_lost/held"
 FORCE_TAG = "Metrics/object_lost/mean_grasp_force"
 """Per-episode mean of the two pads' contact-force magnitudes (N): the force moderation the reward asks for."""
 REWARD_TAG = "Train/mean_reward"
+PERF_TAGS = ("Perf/total_fps", "Perf/collection_time", "Perf/learning_time")
+"""rsl_rl's per-iteration throughput (env steps of all ranks per second) and the iteration's two parts (s)."""
 TRACKING_PREFIX = "Metrics/base_velocity/error_"
 """The velocity commands' per-episode mean |error| of each component (m/s for linear, rad/s for angular)."""
 
@@ -211,16 +218,59 @@ def plot_training_curves(
     return _save(figure, title or panels.title, out)
 
 
+def training_progress(series: dict[str, dict[int, float]]) -> dict[int, tuple[float, float]]:
+    """Iteration -> (env steps, seconds of training) summed up to and including it, from ``PERF_TAGS``'s series:
+    an iteration's steps are its throughput times its collection and learning time. Iterations some tag lacks
+    are left out."""
+    fps, collect, learn = (series[tag] for tag in PERF_TAGS)
+    progress, steps, seconds = {}, 0.0, 0.0
+    for iteration in sorted(set(fps) & set(collect) & set(learn)):
+        duration = collect[iteration] + learn[iteration]
+        steps, seconds = steps + fps[iteration] * duration, seconds + duration
+        progress[iteration] = (steps, seconds)
+    return progress
+
+
+def plot_scaling_curves(run_dirs: list[Path], out: Path, title: str | None = None) -> Path:
+    """The runs' success rates against env steps (millions) and training time (minutes), one line per run
+    labelled ``<task>/<run>``; returns ``out``."""
+    labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
+    figure, (steps_axis, time_axis) = plt.subplots(2, 1, figsize=(7.5, 6.0))
+    for index, (label, run_dir) in enumerate(zip(labels, run_dirs, strict=True)):
+        series, _ = read_scalars(run_dir, (SUCCESS_TAG, *PERF_TAGS))
+        progress = training_progress(series)
+        iterations = [it for it in sorted(series[SUCCESS_TAG]) if it in progress]
+        success = [series[SUCCESS_TAG][it] for it in iterations]
+        style = {"linewidth": 1.2, "color": f"C{index}", "label": label}
+        steps_axis.plot([progress[it][0] / 1e6 for it in iterations], success, **style)
+        time_axis.plot([progress[it][1] / 60.0 for it in iterations], success, **style)
+    for axis, xlabel in ((steps_axis, "env steps of all ranks (millions)"), (time_axis, "training time (minutes)")):
+        axis.set_xlabel(xlabel)
+        axis.set_ylabel("success rate")
+        axis.set_ylim(0.0, 1.0)
+        axis.grid(alpha=0.3)
+    if steps_axis.get_legend_handles_labels()[0]:
+        steps_axis.legend(fontsize="small", loc="lower right")
+    return _save(figure, title or "success against env steps and training time", out)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dirs", type=Path, nargs="+", metavar="run_dir",
                         help="a run directory holding tensorboard event files; several: one figure comparing them")
     parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
     parser.add_argument("--title", default=None)
-    parser.add_argument("--terminations", action="store_true",
-                        help="draw how the episodes ended (object lost, fallen, trajectory complete) instead")
+    figure_kind = parser.add_mutually_exclusive_group()
+    figure_kind.add_argument("--terminations", action="store_true",
+                             help="draw how the episodes ended (object lost, fallen, trajectory complete) instead")
+    figure_kind.add_argument("--scaling", action="store_true",
+                             help="draw success against env steps and training time instead (one GPU against several)")
     args = parser.parse_args(argv)
-    if args.terminations:
+    if args.scaling:
+        print(plot_scaling_curves(args.run_dirs, args.out, args.title))
+    elif args.terminations:
         print(plot_training_curves(args.run_dirs, args.out, args.title, TERMINATION_PANELS))
     elif len(args.run_dirs) == 1:
         print(plot_training_curve(args.run_dirs[0], args.out, args.title))
