@@ -607,22 +607,17 @@ check_solver_sweep() {  # each SOLVER_SWEEP option is default or physics:FIELD=V
   done
 }
 
-check_scaling() {  # SCALING_RANKS holds rank counts and SCALING_ENVS an env count, each a whole number >= 1
+check_count() {  # check_count NAME VALUE WHAT: VALUE is a whole number >= 1, or fail naming NAME and WHAT
+  case "$2" in
+    '' | *[!0-9]* | 0*) echo "$1: bad $3 '$2'; allowed: a whole number >= 1" >&2; return 2 ;;
+  esac
+}
+
+check_scaling() {  # the rank and env counts of PLAN=scaling and of a repro on several ranks (REPRO_ENVS may be empty)
   local ranks
-  for ranks in $SCALING_RANKS; do
-    case "$ranks" in
-      '' | *[!0-9]* | 0*) echo "SCALING_RANKS: bad rank count '$ranks'; allowed: whole numbers >= 1" >&2; return 2 ;;
-    esac
-  done
-  case "$SCALING_ENVS" in
-    '' | *[!0-9]* | 0*) echo "SCALING_ENVS: bad env count '$SCALING_ENVS'; allowed: a whole number >= 1" >&2; return 2 ;;
-  esac
-  case "$REPRO_RANKS" in
-    '' | *[!0-9]* | 0*) echo "REPRO_RANKS: bad rank count '$REPRO_RANKS'; allowed: a whole number >= 1" >&2; return 2 ;;
-  esac
-  case "$REPRO_ENVS" in
-    *[!0-9]* | 0*) echo "REPRO_ENVS: bad env count '$REPRO_ENVS'; allowed: empty or a whole number >= 1" >&2; return 2 ;;
-  esac
+  for ranks in $SCALING_RANKS; do check_count SCALING_RANKS "$ranks" "rank count" || return 2; done
+  check_count SCALING_ENVS "$SCALING_ENVS" "env count" && check_count REPRO_RANKS "$REPRO_RANKS" "rank count" \
+    && { [ -z "$REPRO_ENVS" ] || check_count REPRO_ENVS "$REPRO_ENVS" "env count"; }
 }
 
 check_eval_physics() {  # each EVAL_PHYSICS word is FIELD=VALUE (evaluate.py names a field PhysicsCfg lacks)
