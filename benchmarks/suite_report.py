@@ -15,6 +15,7 @@ TRAIN_COLUMNS = ("num_envs", "cuda_graph", "cuda_graph_update", "tf32", "iterati
                  "iteration_s", "collect_s", "learn_s", "gpu_memory_gb", "gpu_used_gb", "build_s")
 SCALING_SETUP = ("task", "num_envs", "cuda_graph", "cuda_graph_update", "tf32", "iterations_cap", "device_name")
 """What a training line shares with the one-rank line it is scaled against (``num_envs`` is per rank)."""
+SCALING_COLUMNS = ("world_size", "num_envs", "env_steps_per_s", "scaling_efficiency", "gpu_memory_gb")
 PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
                    "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step", "idle_ms_per_step",
                    "loop_body_launches_per_step")
@@ -51,16 +52,13 @@ def scaling_efficiencies(results: list[dict]) -> list[float | None]:
 
 
 def scaling_table(rows: list[dict]) -> str:
-    """The training steps with their rank count, per-rank envs, throughput and scaling efficiency."""
+    """``table`` of the training steps' rank count, per-rank envs, throughput, scaling efficiency and memory."""
     results = [row.get("result") or {} for row in rows]
-    header = ("ranks", "envs per rank", "env-steps/s (all ranks)", "scaling efficiency", "GPU memory per rank (GB)")
-    lines = ["| step | rc | " + " | ".join(header) + " |", "|" + " --- |" * (len(header) + 2)]
-    for row, result, efficiency in zip(rows, results, scaling_efficiencies(results), strict=True):
-        values = [result.get("world_size"), result.get("num_envs"), result.get("env_steps_per_s"), efficiency,
-                  result.get("gpu_memory_gb")]
-        shown = " | ".join("-" if value is None else str(value) for value in values)
-        lines.append(f"| {row['step']} | {row['rc']} | {shown} |")
-    return "\n".join(lines)
+    scaled = [
+        {**row, "result": result | ({"scaling_efficiency": efficiency} if efficiency is not None else {})}
+        for row, result, efficiency in zip(rows, results, scaling_efficiencies(results), strict=True)
+    ]
+    return table(scaled, SCALING_COLUMNS)
 
 
 def _kind(result: dict) -> str:

@@ -191,7 +191,7 @@ def test_suite_report_tables_each_step_under_its_kind(tmp_path, capsys):
     assert out.startswith("GPU: GPU X\n")
     assert "| env_4096 | 0 | 4096 | - | 5 | - | - | 0.2 | [] | - |" in out
     assert "| train_4096 | 0 | - | - | - | - | - | - | - | - | 0.5 | - | - | - |" in out
-    assert "scaling efficiency" not in out  # one rank only: no scaling table
+    assert "scaling_efficiency" not in out  # one rank only: no scaling table
     assert "- profile_4096 (rc 124, 90 s): null" in out
     assert '| profile_env_eager | 0 | "env_profile" | false | false | 14.1 | 13.9 | 11.2 | 2.7 | 700.0 | - | - |' in out
     assert '| solver_physics_iterations_5 | 0 | 4096 | {"iterations": 5} | 5 | - | - | 5.0 | - | - | 1.0 | - |' in out

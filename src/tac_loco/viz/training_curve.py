@@ -186,14 +186,20 @@ TERMINATION_PANELS = PanelFigure(
 """``--terminations``: how the episodes that ended in an iteration ended (shares of them)."""
 
 
+def _run_labels(run_dirs: list[Path]) -> list[str]:
+    """Each run's legend label ``<task>/<run>``; runs that would share one are refused."""
+    labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
+    return labels
+
+
 def plot_training_curves(
     run_dirs: list[Path], out: Path, title: str | None = None, panels: PanelFigure = COMPARED_PANELS
 ) -> Path:
     """Runs on shared ``panels`` (``COMPARED_PANELS`` or ``TERMINATION_PANELS``), one line per run labelled
     ``<task>/<run>``; returns ``out``. Each run's resumed segments merge as in ``plot_training_curve``."""
-    labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
-    if len(set(labels)) != len(labels):
-        raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
+    labels = _run_labels(run_dirs)
     runs = [read_scalars(run_dir, tuple(tag for tag, _, _ in panels.panels)) for run_dir in run_dirs]
     colours = [f"C{index}" for index in range(len(runs))]
     figure, axes = plt.subplots(len(panels.panels), 1, figsize=(7.5, 2.4 * len(panels.panels) - 0.1), sharex=True)
@@ -234,9 +240,7 @@ def training_progress(series: dict[str, dict[int, float]]) -> dict[int, tuple[fl
 def plot_scaling_curves(run_dirs: list[Path], out: Path, title: str | None = None) -> Path:
     """The runs' success rates against env steps (millions) and training time (minutes), one line per run
     labelled ``<task>/<run>``; returns ``out``."""
-    labels = [f"{run_dir.parent.name}/{run_dir.name}" for run_dir in run_dirs]
-    if len(set(labels)) != len(labels):
-        raise ValueError(f"run directories must differ in <task>/<run>, got {labels}")
+    labels = _run_labels(run_dirs)
     figure, (steps_axis, time_axis) = plt.subplots(2, 1, figsize=(7.5, 6.0))
     for index, (label, run_dir) in enumerate(zip(labels, run_dirs, strict=True)):
         series, _ = read_scalars(run_dir, (SUCCESS_TAG, *PERF_TAGS))
