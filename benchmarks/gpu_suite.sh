@@ -61,8 +61,9 @@
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
 # 4096-env training pass, a later repro in the same plan trains with train.cuda_graph_update=true (UPDATE_GRAPH=auto,
 # the default; true or false force it). UPDATE_BENCH (default "base tf32 16384") picks the other benchmarks: the
-# 4096-env one without it, with TF32 too, at 16384 envs; cap10: with TF32 at the solver cap of 10 (the physics of
-# the runs before 2026-12-22), the before of the cap's training figure on the same GPU.
+# 4096-env one without it, with TF32 too, at 16384 envs; tf32_16384: at 16384 envs with TF32 (the configuration of
+# issue 12's 350,000 figure); cap10: with TF32 at the solver cap of 10 (the physics of the runs before 2026-12-22),
+# the before of the cap's training figure on the same GPU.
 # PLAN=graphtests: only the CUDA tests of both graphs (the captured rollout and env step, the replayed update); when
 # they pass, a later repro of the plan, or of a later plan started on the same machine, trains with both
 # (CUDA_GRAPH=auto and UPDATE_GRAPH=auto, the defaults).
@@ -256,6 +257,8 @@ graphed_update() {  # train.cuda_graph_update: its CUDA test, then the training 
       --physics iterations=10 ;; esac
   case " $UPDATE_BENCH " in *" 16384 "*)
     step update_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update ;; esac
+  case " $UPDATE_BENCH " in *" tf32_16384 "*)
+    step update_tf32_train_16384 300 $train --num-envs 16384 --iterations 3 --cuda-graph-update --tf32 ;; esac
 }
 
 scaling() {  # PLAN=scaling: torchrun's training throughput on each SCALING_RANKS count of this machine's GPUs
@@ -572,7 +575,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
     esac
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
-    && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384 cap10" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
+    && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384 tf32_16384 cap10" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
     && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && check_scaling && graph_override > /dev/null && update_override > /dev/null
 }
 

@@ -35,8 +35,9 @@ the profiled steps as a Chrome trace too, for a look at the timeline.
 
 ``--conditional-probe N`` profiles no simulation but a graph that runs one tiny kernel N times in a
 ``wp.capture_while`` loop, the conditional node MuJoCo Warp runs its solver iterations in, and reports how many of
-those launches the profiler recorded (``loop_body_launches_per_step`` against ``loop_iterations``): whether the
-kernels inside such a node appear in these profiles at all, or only as idle time ahead of what follows the loop.
+those launches the profiler recorded (``loop_body_launches_per_step``) against how many ran, by the body's own
+counter (``loop_body_runs_per_step``, which should equal ``loop_iterations``): whether the kernels inside such a
+node appear in these profiles once per iteration, or fewer times, the rest showing only as idle time.
 """
 
 from __future__ import annotations
@@ -103,6 +104,15 @@ def conditional_loop_graph(device: str, iterations: int) -> ConditionalLoop:
         wp.launch(_loop_start, dim=1, inputs=[remaining, iterations], device=device)
         wp.capture_while(remaining, while_body=body)
     return ConditionalLoop(capture.graph, remaining, launches)
+
+
+def loop_body_runs(step: object) -> int:
+    """How many times the probe's loop body has run so far, read from its counter (0 for any other step): set
+    beside the profiler's count of ``_loop_body`` launches, it tells whether the profiler sees every iteration."""
+    if not isinstance(step, ConditionalLoop):
+        return 0
+    wp.synchronize_device(step.launches.device)
+    return int(step.launches.numpy()[0])
 
 
 def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, top: int) -> list[dict]:
@@ -251,7 +261,9 @@ def main(argv: list[str] | None = None) -> dict:
             step()
         torch.cuda.synchronize()
         step_ms = (time.perf_counter() - start) / (args.steps * env_steps_per_call) * 1e3
+        body_runs_before = loop_body_runs(step)
         durations, counts, warp_us, activities = _profile_graph(step, args.steps, args.trace)
+        body_runs_profiled = loop_body_runs(step) - body_runs_before
         source, steps = f"torch.profiler over {name}", args.steps * env_steps_per_call
         if not durations and not (args.env or args.rollout or args.conditional_probe):
             durations, counts = _profile_eager(sim)
@@ -278,6 +290,7 @@ def main(argv: list[str] | None = None) -> dict:
     if args.conditional_probe:
         result["loop_iterations"] = args.conditional_probe
         result["loop_body_launches_per_step"] = round(counts.get("_loop_body", 0) / steps, 2)
+        result["loop_body_runs_per_step"] = round(body_runs_profiled / steps, 2)
     print(json.dumps(result), flush=True)
     print(f"physics profile: {kernel_ms:.2f} ms of kernels per step", file=sys.stderr)
     return result

@@ -18,7 +18,7 @@ SCALING_SETUP = ("task", "num_envs", "cuda_graph", "cuda_graph_update", "tf32", 
 SCALING_COLUMNS = ("world_size", "num_envs", "env_steps_per_s", "scaling_efficiency", "gpu_memory_gb")
 PROFILE_COLUMNS = ("benchmark", "cuda_graph", "compile_managers", "step_ms", "kernel_ms_per_step",
                    "warp_kernel_ms_per_step", "torch_kernel_ms_per_step", "kernels_per_step", "idle_ms_per_step",
-                   "loop_body_launches_per_step")
+                   "loop_body_launches_per_step", "loop_body_runs_per_step")
 SOLVER_COLUMNS = ("num_envs", "physics", "iterations_cap", "niter_mean", "at_cap_fraction", "loop_iterations_mean",
                   "loop_at_cap_fraction", "env_steps_per_s", "held_fraction", "mean_grasp_force_n")
 """``benchmarks/solver_iterations.py``: the solver's iteration counts, the GPU loop's length, the grasp beside."""

@@ -95,11 +95,14 @@ def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv
 def test_physics_profile_conditional_probe_runs_its_loop_body_the_asked_times_per_replay():
     import warp as wp
 
-    loop = load("physics_profile").conditional_loop_graph("cpu", 5)
+    profile = load("physics_profile")
+    loop = profile.conditional_loop_graph("cpu", 5)
     for _ in range(3):
         loop()
     wp.synchronize_device("cpu")
     assert loop.launches.numpy().tolist() == [15]
+    assert profile.loop_body_runs(loop) == 15
+    assert profile.loop_body_runs(lambda: None) == 0
 
 
 def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_it():
@@ -424,7 +427,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
     ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout conditional"),
-    ("UPDATE_BENCH", "tf32 8192", "base tf32 16384 cap10"),
+    ("UPDATE_BENCH", "tf32 8192", "base tf32 16384 tf32_16384 cap10"),
     ("EVAL_BASE", "0 yes", "0 1"),
 ])
 def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_path, setting: str, value: str,
@@ -742,6 +745,15 @@ def test_gpu_suite_update_plan_times_the_old_solver_cap_beside_the_default_when_
     assert rows["update_train_4096"] == f"{train} --cuda-graph-update"
     assert rows["update_tf32_cap10_train_4096"] == f"{train} --cuda-graph-update --tf32 --physics iterations=10"
     assert "update_tf32_train_4096" not in rows and "update_train_16384" not in rows
+
+
+def test_gpu_suite_update_plan_times_16384_envs_with_tf32_when_asked(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="update",
+                                    UPDATE_BENCH="tf32_16384")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    train = "benchmarks/train.py --device cuda:0 --warmup 3 --cuda-graph"
+    assert rows["update_tf32_train_16384"] == f"{train} --num-envs 16384 --iterations 3 --cuda-graph-update --tf32"
+    assert "update_train_16384" not in rows
 
 
 def test_gpu_suite_solver_plan_counts_times_and_evaluates_each_option_but_the_default(tmp_path):
