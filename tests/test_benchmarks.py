@@ -791,3 +791,11 @@ def test_gpu_suite_start_keeps_the_graph_tests_an_earlier_plan_passed_on_the_mac
     assert "graph.ok: the graph tests passed in an earlier plan on this machine" in result.stderr
     assert (session / "graph.ok").exists() and not (session / "update.ok").exists()
     assert "plan done" in result.stdout
+
+
+def test_flung_object_records_the_state_that_tripped_the_speed_bound_before_the_reset():
+    result = load("flung_object").main(["--num-envs", "2", "--steps", "3", "--physics", "max_joint_speed=1.0"])
+    assert result["max_joint_speed"] == 1.0 and result["tripped"] == 2
+    assert result["tripped_with_nonfinite_state"] == 0
+    for record in result["tripped_envs"].values():
+        assert record["fastest_finite_speed"] > 1.0 and 0 <= record["fastest_dof"] < 32

@@ -69,7 +69,8 @@ def test_zero_actions_hold_the_object_until_the_pull_beats_friction():
     lost_early, held = [ended[i] for i in (2, 3)], [ended[i] for i in (0, 1)]
     for log in lost_early:  # ended before the trajectory: by the loss after its 2 s grace period, or earlier by the
         # explosion check, which a third of the objects the 36 N spring flings about trip at any solver cap (10 of
-        # 32 envs at 7 iterations, 11 of 32 at 10, measured; up to 933 rad/s was seen in envs that did not trip it)
+        # 32 envs at 7 iterations, 11 of 32 at 10: the object's spin past the 1000 rad/s bound with a finite state,
+        # measured by benchmarks/flung_object.py; up to 933 rad/s in envs that did not trip it)
         assert log["Episode_Termination/object_lost"] + log["Episode_Termination/nonfinite"] > 0.0
         assert log["Metrics/object_lost/held"] < 1.0 and log["Metrics/object_lost/success"] < 1.0
     for log in held:

@@ -516,6 +516,13 @@ class Simulation:
         values = torch.as_tensor(values, device=self.device)
         return as_env_mask(envs, self.num_envs, self.device), per_env_rows(values, envs, self.num_envs)
 
+    @property
+    def generalized_state(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """(N, coords_per_env) coordinates and (N, dofs_per_env) velocities of every joint, the free joints of the
+        trunk and the object included, as ``nonfinite_envs`` checks them; views for reading (write through the
+        setters, which keep the solver's copy in step)."""
+        return self._joint_q, self._joint_qd
+
     def nonfinite_envs(self) -> torch.Tensor:
         """(N,) bool: envs whose joint state is NaN/inf or spins faster than ``physics.max_joint_speed``.
 

@@ -53,7 +53,7 @@ def render_frame(sim, env_id: int = 0, size: tuple[int, int] = (480, 640), model
     """An RGB frame of ``env_id`` with its tactile maps underneath (raw, left | right)."""
     model = model or scene_model(sim.cfg.object)
     data = mujoco.MjData(model)
-    joint_q = sim._joint_q[env_id].detach().cpu().numpy().copy()
+    joint_q = sim.generalized_state[0][env_id].detach().cpu().numpy().copy()
     joint_q[:2] -= sim.env_origins[env_id, :2].cpu().numpy()
     joint_q[-7:-5] -= sim.env_origins[env_id, :2].cpu().numpy()
     data.qpos[:] = newton_to_qpos(joint_q)
