@@ -7,6 +7,8 @@
 #   bash benchmarks/device_tree.sh narrow [KEEP...]   # leave out runs/ results/ policies/ docs/images/ but KEEP
 #   bash benchmarks/device_tree.sh widen              # the whole checkout again (before unpacking and committing)
 #   bash benchmarks/device_tree.sh size               # the bytes a call would send, carried folders aside
+#   bash benchmarks/device_tree.sh kit [KEEP...]      # on a fresh checkout: narrow, then the wheel folders and the
+#                                                     # CUDA kernel cache a lease carries (about 4 minutes on 2 cores)
 #
 # KEEP names what the plan reads, e.g. runs/tac_loco_no_force_reward/short_s0 for a repro that continues it, or
 # policies/tac_loco for an evaluation of the shipped policy. narrow refuses to start while those folders hold
@@ -40,9 +42,34 @@ narrow() {
   size
 }
 
+kit() {  # a fresh checkout's lease kit: the wheel folders (.whl_1 ..) and the CUDA kernel cache (.kernel_cache/)
+  local prepare=${PREPARE_WHEELS:-../shared/device/prepare_wheels.sh} patched
+  [ -f "$prepare" ] || { echo "device_tree: no $prepare; set PREPARE_WHEELS to the device kit's prepare_wheels.sh" >&2; return 2; }
+  narrow "$@"
+  # prepare_wheels.sh counts the tree's bytes with `xargs stat` under pipefail, which fails on the files a sparse
+  # checkout leaves out (exit 123); its copy here lets those count as absent
+  patched=$(mktemp --suffix=.sh)
+  sed -e 's/xargs -0 -r stat -c %s 2>\/dev\/null | awk/{ xargs -0 -r stat -c %s 2>\/dev\/null || true; } | awk/' \
+    -e "s|^here=.*|here=$(cd "$(dirname "$prepare")" && pwd)|" "$prepare" > "$patched"
+  if ! grep -q 'stat -c %s 2>/dev/null || true; }' "$patched"; then
+    echo "device_tree: $prepare no longer has the size count this patch expects; run it by hand" >&2
+    rm -f "$patched"; return 2
+  fi
+  bash "$patched" --max-mib 26 gymnasium==1.4.0 farama-notifications==0.0.6 hydra-core==1.3.8 omegaconf==2.3.0 \
+    antlr4-python3-runtime==4.9.3 || { rm -f "$patched"; return 2; }
+  rm -f "$patched"
+  grep -qxF '/.kernel_cache/' .git/info/exclude || echo '/.kernel_cache/' >> .git/info/exclude
+  if [ ! -f .kernel_cache/kernel_cache.tgz.part.aa ]; then
+    python benchmarks/precompile_cuda.py --task TacLoco-Go2-WX250s-Tactile-v0 --task TacLoco-Go2-Flat-v0 \
+      --cache-dir /tmp/warp_sm90 --pack .kernel_cache/kernel_cache.tgz
+  fi
+  size
+}
+
 case "${1:-}" in
   narrow) shift; narrow "$@" ;;
   widen) git sparse-checkout disable && size ;;
   size) size ;;
-  *) echo "usage: bash benchmarks/device_tree.sh narrow [KEEP...] | widen | size" >&2; exit 2 ;;
+  kit) shift; kit "$@" ;;
+  *) echo "usage: bash benchmarks/device_tree.sh narrow [KEEP...] | widen | size | kit [KEEP...]" >&2; exit 2 ;;
 esac

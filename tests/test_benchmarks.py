@@ -662,6 +662,38 @@ def test_device_tree_leaves_out_the_bulky_folders_but_the_kept_run_and_widens_ba
     assert (repo / "runs/b/r0/model_9.pt").read_bytes() == b"changed"
 
 
+def test_device_tree_kit_runs_prepare_wheels_on_the_narrowed_tree_through_a_tolerant_size_count(tmp_path):
+    """The shared prepare_wheels.sh counts the tree with ``xargs stat`` under pipefail, which the files a sparse
+    checkout leaves out fail; the kit's copy counts them as absent, and it refuses a script without that count."""
+    repo = tmp_path / "repo"
+    kernel_cache = ".kernel_cache/kernel_cache.tgz.part.aa"  # present: the kit does not compile again
+    for name in ["src/code.py", "runs/a/r0/model_5.pt", "policies/a/policy.pt", kernel_cache]:
+        (repo / name).parent.mkdir(parents=True, exist_ok=True)
+        (repo / name).write_bytes(b"x" * 1000)
+    _git(repo.parent, "init", "-q", str(repo))
+    _git(repo, "add", "src", "runs", "policies")
+    _git(repo, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "tree")
+    prepare = tmp_path / "kit" / "prepare_wheels.sh"
+    prepare.parent.mkdir()
+    prepare.write_text(
+        "set -euo pipefail\nhere=/nowhere\n"
+        "bytes=$(git ls-files -z --cached | xargs -0 -r stat -c %s 2>/dev/null | awk '{s+=$1} END {print s+0}')\n"
+        'echo "here=$here bytes=$bytes args=$*"\n'
+    )
+
+    def kit() -> subprocess.CompletedProcess:
+        return subprocess.run(["bash", str(BENCHMARKS / "device_tree.sh"), "kit", "runs/a/r0"], cwd=repo, check=False,
+                              capture_output=True, text=True, env={**os.environ, "PREPARE_WHEELS": str(prepare)})
+
+    made = kit()
+    assert made.returncode == 0, made.stderr
+    assert f"here={prepare.parent} bytes=2000 args=--max-mib 26 gymnasium==1.4.0" in made.stdout
+    assert not (repo / "policies/a/policy.pt").exists()
+    assert "/.kernel_cache/" in (repo / ".git/info/exclude").read_text().splitlines()
+    prepare.write_text("set -euo pipefail\necho counted otherwise\n")
+    refused = kit()
+    assert refused.returncode == 2 and "no longer has the size count this patch expects" in refused.stderr
+
 def _fake_suite_repo(tmp_path: Path) -> Path:
     """A tree with only what a plan of no training needs: the suite and the short schedule."""
     repo = tmp_path / "repo"
