@@ -44,7 +44,10 @@ narrow() {
 
 kit() {  # a fresh checkout's lease kit: the wheel folders (.whl_1 ..) and the CUDA kernel cache (.kernel_cache/)
   local prepare=${PREPARE_WHEELS:-../shared/device/prepare_wheels.sh} patched
-  [ -f "$prepare" ] || { echo "device_tree: no $prepare; set PREPARE_WHEELS to the device kit's prepare_wheels.sh" >&2; return 2; }
+  if [ ! -f "$prepare" ]; then
+    echo "device_tree: no $prepare; set PREPARE_WHEELS to the device kit's prepare_wheels.sh" >&2
+    return 2
+  fi
   narrow "$@"
   # prepare_wheels.sh counts the tree's bytes with `xargs stat` under pipefail, which fails on the files a sparse
   # checkout leaves out (exit 123); its copy here lets those count as absent

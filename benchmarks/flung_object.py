@@ -57,27 +57,31 @@ def main(argv: list[str] | None = None) -> dict:
     out_of_gripper = quat_apply(ee_quat, torch.tensor([1.0, 0.0, 0.0], device=env.device).expand(n, 3))
     pull.anchor[:] = sim.data.object_pose[:, :3] + out_of_gripper * ANCHOR_OFFSET_M
 
-    tripped: dict[int, dict] = {}
-    peak = torch.zeros(n, device=env.device)
+    tripped = torch.zeros(n, dtype=torch.bool, device=env.device)
+    nonfinite_state = torch.zeros(n, dtype=torch.bool, device=env.device)
+    fastest = torch.zeros(n, device=env.device)
+    fastest_dof = torch.zeros(n, dtype=torch.long, device=env.device)
     check = sim.nonfinite_envs
 
     def recorded_check() -> torch.Tensor:
+        """The check itself, recording each env's state at its first trip (before the reset) and the others' peak."""
         flags = check()
         q, qd = sim.generalized_state
         finite_speed = torch.where(torch.isfinite(qd), qd.abs(), torch.zeros_like(qd))
-        peak.copy_(torch.where(flags, peak, torch.maximum(peak, finite_speed.amax(dim=1))))
-        for env_id in flags.nonzero().flatten().tolist():
-            tripped.setdefault(env_id, {
-                "nonfinite_state": bool((~torch.isfinite(q[env_id])).any() | (~torch.isfinite(qd[env_id])).any()),
-                "fastest_finite_speed": round(float(finite_speed[env_id].max()), 1),
-                "fastest_dof": int(finite_speed[env_id].argmax()),
-            })
+        first = flags & ~tripped
+        state_bad = ~(torch.isfinite(q).all(dim=1) & torch.isfinite(qd).all(dim=1))
+        speed, dof = finite_speed.max(dim=1)
+        nonfinite_state.copy_(torch.where(first, state_bad, nonfinite_state))
+        calm_so_far = ~(tripped | flags)
+        fastest.copy_(torch.where(first, speed, torch.where(calm_so_far, torch.maximum(fastest, speed), fastest)))
+        fastest_dof.copy_(torch.where(first, dof, fastest_dof))
+        tripped.logical_or_(flags)
         return flags
 
     sim.nonfinite_envs = recorded_check
     for _ in range(args.steps):
         env.step(zeros)
-    calm = [env_id for env_id in range(n) if env_id not in tripped]
+    calm = ~tripped
     result = {
         "benchmark": "flung_object",
         "num_envs": n,
@@ -85,10 +89,17 @@ def main(argv: list[str] | None = None) -> dict:
         "physics": physics_fields,
         "iterations_cap": cfg.scene.physics.iterations,
         "max_joint_speed": cfg.scene.physics.max_joint_speed,
-        "tripped": len(tripped),
-        "tripped_with_nonfinite_state": sum(record["nonfinite_state"] for record in tripped.values()),
-        "tripped_envs": {str(env_id): tripped[env_id] for env_id in sorted(tripped)},
-        "fastest_speed_of_the_others": round(float(peak[calm].max()), 1) if calm else None,
+        "tripped": int(tripped.sum()),
+        "tripped_with_nonfinite_state": int((tripped & nonfinite_state).sum()),
+        "tripped_envs": {
+            str(env_id): {
+                "nonfinite_state": bool(nonfinite_state[env_id]),
+                "fastest_finite_speed": round(float(fastest[env_id]), 1),
+                "fastest_dof": int(fastest_dof[env_id]),
+            }
+            for env_id in tripped.nonzero().flatten().tolist()
+        },
+        "fastest_speed_of_the_others": round(float(fastest[calm].max()), 1) if bool(calm.any()) else None,
     }
     print(json.dumps(result), flush=True)
     return result
