@@ -251,6 +251,21 @@ def test_comparison_table_and_retention_plot(evaluation, tmp_path, capsys):
     assert plot_path.stat().st_size > 1000 and capsys.readouterr().out == table_path.read_text()
 
 
+def test_comparison_labels_tell_apart_two_policies_of_one_task_by_their_run():
+    from tac_loco.eval.plots import distinct_labels
+
+    def summary(policy: str, task: str = "tac_loco") -> dict:
+        return {"task": task, "scenario": {}, "policy": policy}
+
+    summaries = [
+        summary("/s/logs/tac_loco/continued_s0/exported/policy.pt"), summary("runs/short_s0/exported/policy.pt"),
+        summary("policies/tac_loco/policy.pt", "tac_loco_proprio"), summary("a/policy.pt"), summary("b/policy.pt"),
+        summary("policies/x/policy.pt", "go2_flat"), summary("policies/x/policy.pt", "go2_flat"),
+    ]
+    assert distinct_labels(summaries[:3]) == ["tac_loco, continued_s0", "tac_loco, short_s0", "tac_loco_proprio"]
+    assert distinct_labels(summaries[3:5]) == ["tac_loco, a", "tac_loco, b"]
+    assert distinct_labels(summaries[5:]) == ["go2_flat, x, policies/x/policy.pt"] * 2
+
 @pytest.mark.parametrize(("rate", "text"), [(0.999875, "99.99 %"), (1.0, "100.0 %"), (0.972, "97.2 %"),
                                             (0.0001, "0.01 %"), (0.0, "0.0 %")])
 def test_comparison_rates_never_round_to_all_or_none_when_they_are_not(rate: float, text: str):

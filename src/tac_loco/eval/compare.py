@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from tac_loco.eval.plots import label, plot_retention
+from tac_loco.eval.plots import distinct_labels, percent, plot_retention
 from tac_loco.utils.atomic import atomic_write_text, check_writable_output
 
 PAPER = {
@@ -28,16 +28,6 @@ PAPER = {
 }
 """The paper's numbers by task name (``tasks/task/<name>.yaml``)."""
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
-
-
-def percent(rate: float) -> str:
-    """``rate`` (0-1) as a percentage with one decimal, or as many more (up to three) as it takes not to round a
-    rate short of 1 up to "100.0 %" or one above 0 down to "0.0 %": 7999 of 8000 held reads 99.99 %, not 100 %."""
-    for decimals in (1, 2, 3):
-        text = f"{100 * rate:.{decimals}f}"
-        if (float(text) < 100 or rate >= 1) and (float(text) > 0 or rate <= 0):
-            break
-    return f"{text} %"
 
 
 COLUMNS = (
@@ -83,9 +73,9 @@ def markdown_table(summaries: list[dict[str, Any]]) -> str:
     for _, title, _ in COLUMNS:
         header += [f"{title}, ours", f"{title}, paper"]
     lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
-    for summary in summaries:
+    for summary, name in zip(summaries, distinct_labels(summaries), strict=True):
         paper = paper_numbers(summary)
-        cells = [label(summary), str(summary["episodes"])]
+        cells = [name, str(summary["episodes"])]
         for key, _, fmt in COLUMNS:
             ours = summary.get(key)
             cells += [fmt(ours) if ours is not None else MISSING, fmt(paper[key]) if key in paper else MISSING]

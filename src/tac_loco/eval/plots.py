@@ -34,6 +34,45 @@ def label(summary: dict[str, Any]) -> str:
     return summary["task"] + (f" ({', '.join(extras)})" if extras else "")
 
 
+def percent(rate: float) -> str:
+    """``rate`` (0-1) as a percentage with one decimal, or as many more (up to three) as it takes not to round a
+    rate short of 1 up to "100.0 %" or one above 0 down to "0.0 %": 7999 of 8000 held reads 99.99 %, not 100 %."""
+    for decimals in (1, 2, 3):
+        text = f"{100 * rate:.{decimals}f}"
+        if (float(text) < 100 or rate >= 1) and (float(text) > 0 or rate <= 0):
+            break
+    return f"{text} %"
+
+
+def distinct_labels(summaries: list[dict[str, Any]]) -> list[str]:
+    """``label`` of each summary, with the policy it evaluated added where two or more share one (e.g. two
+    checkpoints of one task): the run folder of an export (``<run>/exported/policy.pt`` -> ``<run>``), else the
+    policy file's folder, else its whole path."""
+    labels = [label(summary) for summary in summaries]
+    for source in (_policy_run, _policy_folder, _policy_path):
+        repeated = {name for name in labels if labels.count(name) > 1}
+        if not repeated:
+            break
+        labels = [
+            f"{name}, {source(summary)}" if name in repeated and source(summary) else name
+            for name, summary in zip(labels, summaries, strict=True)
+        ]
+    return labels
+
+
+def _policy_path(summary: dict[str, Any]) -> str:
+    return str(summary.get("policy") or "")
+
+
+def _policy_folder(summary: dict[str, Any]) -> str:
+    return Path(_policy_path(summary)).parent.name if _policy_path(summary) else ""
+
+
+def _policy_run(summary: dict[str, Any]) -> str:
+    folder = Path(_policy_path(summary)).parent
+    return folder.parent.name if folder.name == "exported" else ""
+
+
 def _save(figure: Figure, path: str | Path) -> Path:
     figure.tight_layout()
     with atomic_path(path) as temporary:
@@ -45,13 +84,13 @@ def plot_retention(summaries: list[dict[str, Any]], path: str | Path) -> Path:
     """Fraction of rollouts grasping against trajectory progress, one step curve per summary."""
     figure = Figure(figsize=(5.5, 3.5))
     axis = figure.subplots()
-    for summary in summaries:
+    for summary, name in zip(summaries, distinct_labels(summaries), strict=True):
         retention = summary["retention"]
         axis.plot(
             retention["progress"],
             retention["fraction_holding"],
             drawstyle="steps-post",
-            label=f"{label(summary)}: {_rates(summary)} of {summary['episodes']}",
+            label=f"{name}: {_rates(summary)} of {summary['episodes']}",
         )
     axis.set(xlabel="trajectory progress", ylabel="fraction of rollouts grasping", xlim=(0, 1), ylim=(0, 1.02))
     axis.legend(fontsize="small", loc="lower left")
@@ -60,8 +99,8 @@ def plot_retention(summaries: list[dict[str, Any]], path: str | Path) -> Path:
 
 def _rates(summary: dict[str, Any]) -> str:
     """Success, and held where the summary has it (the curve ends at the held rate)."""
-    rates = f"success {100 * summary['success_rate']:.1f} %"
-    return rates + (f", held {100 * summary['held_rate']:.1f} %" if "held_rate" in summary else "")
+    rates = f"success {percent(summary['success_rate'])}"
+    return rates + (f", held {percent(summary['held_rate'])}" if "held_rate" in summary else "")
 
 
 def plot_tracking_errors(summary: dict[str, Any], path: str | Path) -> Path:
