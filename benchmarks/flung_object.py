@@ -67,9 +67,10 @@ def main(argv: list[str] | None = None) -> dict:
         """The check itself, recording each env's state at its first trip (before the reset) and the others' peak."""
         flags = check()
         q, qd = sim.generalized_state
-        finite_speed = torch.where(torch.isfinite(qd), qd.abs(), torch.zeros_like(qd))
+        finite_qd = torch.isfinite(qd)
+        finite_speed = torch.where(finite_qd, qd.abs(), 0.0)
         first = flags & ~tripped
-        state_bad = ~(torch.isfinite(q).all(dim=1) & torch.isfinite(qd).all(dim=1))
+        state_bad = ~(torch.isfinite(q).all(dim=1) & finite_qd.all(dim=1))
         speed, dof = finite_speed.max(dim=1)
         nonfinite_state.copy_(torch.where(first, state_bad, nonfinite_state))
         calm_so_far = ~(tripped | flags)

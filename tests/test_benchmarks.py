@@ -694,6 +694,7 @@ def test_device_tree_kit_runs_prepare_wheels_on_the_narrowed_tree_through_a_tole
     refused = kit()
     assert refused.returncode == 2 and "no longer has the size count this patch expects" in refused.stderr
 
+
 def _fake_suite_repo(tmp_path: Path) -> Path:
     """A tree with only what a plan of no training needs: the suite and the short schedule."""
     repo = tmp_path / "repo"

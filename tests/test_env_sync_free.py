@@ -50,9 +50,10 @@ def per_env_state(env: ManagerBasedRlEnv) -> dict[str, torch.Tensor]:
     trajectory = env.command_manager.get_term("ee_position")
     monitor = env.termination_manager.get_term("object_lost")
     foot_shapes = sim.env_shapes(FOOT_GEOMS, torch.arange(n))
+    joint_q, joint_qd = sim.generalized_state
     state = {
-        "joint_q": sim._joint_q,
-        "joint_qd": sim._joint_qd,
+        "joint_q": joint_q,
+        "joint_qd": joint_qd,
         "body_q": sim.data.body_pose,
         "body_qd": sim.data.body_vel,
         "joint_target": sim.data.joint_target,

@@ -266,6 +266,7 @@ def test_comparison_labels_tell_apart_two_policies_of_one_task_by_their_run():
     assert distinct_labels(summaries[3:5]) == ["tac_loco, a", "tac_loco, b"]
     assert distinct_labels(summaries[5:]) == ["go2_flat, x, policies/x/policy.pt"] * 2
 
+
 @pytest.mark.parametrize(("rate", "text"), [(0.999875, "99.99 %"), (1.0, "100.0 %"), (0.972, "97.2 %"),
                                             (0.0001, "0.01 %"), (0.0, "0.0 %")])
 def test_comparison_rates_never_round_to_all_or_none_when_they_are_not(rate: float, text: str):
