@@ -491,6 +491,27 @@ def test_gpu_suite_repro_continues_a_finished_run_past_the_schedule_to_repro_tot
     assert f"train.resume={session}/logs/no_task/r0/model_1999.pt train.fresh_envs=true" in call
 
 
+@pytest.mark.parametrize(("parallel", "overlap"), [("1", True), ("0", False)])
+def test_gpu_suite_repro_trains_the_tasks_at_once_only_with_repro_parallel(tmp_path, parallel: str, overlap: bool):
+    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
+    repo.mkdir()
+    bin_dir.mkdir()
+    calls = tmp_path / "calls"  # each fake training writes its start, sleeps, then writes its end
+    (bin_dir / "python").write_text(f'#!/bin/bash\necho "start $2" >> {calls}\nsleep 1\necho "end $2" >> {calls}\n')
+    (bin_dir / "python").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
+           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "task_a task_b", "RUN": "r0", "CUDA_GRAPH": "true",
+           "UPDATE_GRAPH": "true", "REPRO_TOTAL": "2000", "REPRO_PARALLEL": parallel}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    events = calls.read_text().split("\n")[:4]
+    in_turn = ["start task=task_a", "end task=task_a", "start task=task_b", "end task=task_b"]
+    if overlap:  # both start before either ends
+        assert sorted(events[:2]) == ["start task=task_a", "start task=task_b"], events
+    else:
+        assert events == in_turn
+
+
 @pytest.mark.parametrize(("ranks", "envs", "launcher", "update"), [
     ("1", "", "train.py task=no_task", "train.cuda_graph_update=true"),  # UPDATE_GRAPH's; train.py's envs
     ("2", "2048", "-m torch.distributed.run --standalone --nproc_per_node=2 train.py task=no_task",
