@@ -497,7 +497,7 @@ def test_gpu_suite_repro_trains_the_tasks_at_once_only_with_repro_parallel(tmp_p
     repo.mkdir()
     bin_dir.mkdir()
     calls = tmp_path / "calls"  # each fake training writes its start, sleeps, then writes its end
-    (bin_dir / "python").write_text(f'#!/bin/bash\necho "start $2" >> {calls}\nsleep 1\necho "end $2" >> {calls}\n')
+    (bin_dir / "python").write_text(f'#!/bin/bash\necho "start $2" >> {calls}\nsleep 2\necho "end $2" >> {calls}\n')
     (bin_dir / "python").chmod(0o755)
     env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
            "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "task_a task_b", "RUN": "r0", "CUDA_GRAPH": "true",
