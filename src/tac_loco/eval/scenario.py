@@ -32,7 +32,9 @@ PUSH_DURATION_S = (0.2, 1.0)
 PUSH_GAP_S = (0.5, 1.5)
 """Quiet time before each push (our choice), so an 8 s trajectory sees about five pushes."""
 MAX_GRIPPER_OFFSET = 2.0
-"""The gripper action is clipped to [-1, 1], so an offset beyond 2 changes nothing more."""
+"""The gripper action is clipped to [-1, 1] after the offset, so for a policy whose own gripper action lies in
+that range an offset beyond 2 changes nothing more; one whose raw action lies beyond the clip (the reward
+ablations', ``tac_loco.eval.action_saturation``) stays at the full close in most steps even at an offset of 2."""
 
 
 @dataclasses.dataclass(frozen=True)
