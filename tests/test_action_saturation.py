@@ -63,8 +63,11 @@ def test_the_command_prints_one_line_per_policy(capsys):
     assert rows[0]["policy"] == "zero" and rows[0]["beyond_clip"] == 0.0 and rows[0]["exploration_std"] is None
 
 
-@pytest.mark.parametrize(("argv", "message"), [(["zero", "--steps", "0"], "--steps must be >= 1"),
-                                               (["no_such_policy.pt"], "POLICY='no_such_policy.pt' is neither")])
+@pytest.mark.parametrize(("argv", "message"), [
+    (["zero", "--steps", "0"], "--steps must be >= 1"),
+    (["no_such_policy.pt"], "POLICY='no_such_policy.pt' is neither"),
+    (["zero", "--term", "fingers"], "--term 'fingers' is not an action term of TacLoco-Go2-WX250s-Tactile-v0"),
+])
 def test_bad_arguments_are_refused_before_the_env_is_built(argv, message: str, capsys):
     with pytest.raises((SystemExit, PolicyError)) as raised:
         action_saturation.main(argv)

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
-from tac_loco.launch import make_task_env
+from tac_loco.launch import make_task_env, task_env_cfg
 from tac_loco.policies import Policy, check_policy, make_policy
 
 if TYPE_CHECKING:
@@ -93,6 +93,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
     names = [check_policy("POLICY", policy) for policy in args.policies]
+    terms = task_env_cfg(args.task).actions  # the task id and the term, checked before the (slow) env build
+    if args.term not in terms:
+        parser.error(f"--term {args.term!r} is not an action term of {args.task}; allowed: {sorted(terms)}")
     env = make_task_env(args.task, args.num_envs, args.device, seed=args.seed)
     columns = term_columns(env, args.term)
     rows = []
