@@ -47,6 +47,8 @@
 # 1) launches train.py under torchrun on that many GPUs, REPRO_ENVS (default: train.py's 4096) envs per rank, the
 # update eager (train.cuda_graph_update refuses several ranks); e.g. REPRO_RANKS=2 REPRO_ENVS=2048 RUN=scale_k2
 # against REPRO_RANKS=1 REPRO_ENVS=4096 RUN=scale_k1, then training_curve.py --scaling on both runs.
+# REPRO_OVERRIDES: Hydra overrides every repro's train.py gets on top (words without spaces), e.g.
+# REPRO_OVERRIDES=agent.algorithm.action_bound_coef=0.01 RUN=bound_s0 for a variant of a run under its own name.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -97,6 +99,7 @@ SCALING_RANKS=${SCALING_RANKS:-1 2 4 8}  # PLAN=scaling's rank counts
 SCALING_ENVS=${SCALING_ENVS:-4096}  # PLAN=scaling's envs per rank
 REPRO_RANKS=${REPRO_RANKS:-1}  # repro's ranks (torchrun above 1)
 REPRO_ENVS=${REPRO_ENVS:-}  # repro's envs per rank; empty: train.py's default
+REPRO_OVERRIDES=${REPRO_OVERRIDES:-}  # repro's extra train.py overrides, e.g. agent.algorithm.action_bound_coef=0.01
 UPDATE_BENCH=${UPDATE_BENCH:-base tf32 16384}  # PLAN=update's benchmarks beside the graphed 4096-env one
 SCENARIOS=${SCENARIOS:-sphere strawberry push}
 TASKS=${TASKS:-tac_loco}
@@ -107,7 +110,7 @@ RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
-export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS
+export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -361,7 +364,8 @@ soak() {  # the issue's 100 M env-steps of random actions with pulls at 4096 env
 
 repro() {  # a resumed run's train.max_iterations counts the iterations still to do, up to the schedule's total
   # REPRO_PARALLEL=1 trains all TASKS at once on the one GPU, auto does when an earlier PLAN=share gained >= 15 %
-  local task latest resume total left graph_flag update_flag launcher envs
+  local task latest resume total left graph_flag update_flag launcher envs overrides
+  read -r -a overrides <<< "$REPRO_OVERRIDES"  # Hydra words, each without spaces
   graph_flag=$(graph_override) || return 2
   update_flag=$(update_override) || return 2
   launcher=(python) envs=()
@@ -387,7 +391,8 @@ repro() {  # a resumed run's train.max_iterations counts the iterations still to
     fi
     step "train_$task" $(limit "$REPRO_MIN" 240) "${launcher[@]}" train.py task="$task" schedule=short \
       seed="${SEED:-0}" train.log_dir="$S/logs" train.run_name="$RUN" train.max_minutes="$REPRO_MIN" \
-      train.save_interval=50 train.max_iterations="$left" "$graph_flag" "$update_flag" "${envs[@]}" "${resume[@]}" &
+      train.save_interval=50 train.max_iterations="$left" "$graph_flag" "$update_flag" "${envs[@]}" "${resume[@]}" \
+      "${overrides[@]}" &
     parallel_repro || wait
   done
   wait

@@ -491,6 +491,21 @@ def test_gpu_suite_repro_continues_a_finished_run_past_the_schedule_to_repro_tot
     assert f"train.resume={session}/logs/no_task/r0/model_1999.pt train.fresh_envs=true" in call
 
 
+def test_gpu_suite_repro_appends_the_overrides_it_is_given(tmp_path):
+    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
+    repo.mkdir()
+    bin_dir.mkdir()
+    (bin_dir / "python").write_text(f'#!/bin/bash\necho "$@" >> {tmp_path / "calls"}\n')
+    (bin_dir / "python").chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
+           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task", "RUN": "r0", "CUDA_GRAPH": "false",
+           "REPRO_TOTAL": "2000", "REPRO_OVERRIDES": "agent.algorithm.action_bound_coef=0.01 seed=3"}
+    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
+                   capture_output=True, text=True, timeout=120)
+    call = (tmp_path / "calls").read_text().strip()
+    assert call.endswith("train.cuda_graph_update=false agent.algorithm.action_bound_coef=0.01 seed=3"), call
+
+
 @pytest.mark.parametrize(("parallel", "overlap"), [("1", True), ("0", False)])
 def test_gpu_suite_repro_trains_the_tasks_at_once_only_with_repro_parallel(tmp_path, parallel: str, overlap: bool):
     repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"

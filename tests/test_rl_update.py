@@ -50,7 +50,7 @@ def plain_update(alg: TwoStreamPPO) -> dict[str, float]:
         nn.utils.clip_grad_norm_(alg.actor.parameters(), alg.max_grad_norm)
         nn.utils.clip_grad_norm_(alg.critic.parameters(), alg.max_grad_norm)
         optimizer.step()
-        values = (surrogate.item(), *value_losses.tolist(), entropy.item(), roa.item(), kl.item())
+        values = (surrogate.item(), *value_losses.tolist(), entropy.item(), roa.item(), kl.item(), 0.0)  # no bound
         for key, value in zip(sums, values, strict=True):
             sums[key] += value
     num = alg.num_learning_epochs * alg.num_mini_batches

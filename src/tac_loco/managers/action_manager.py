@@ -119,6 +119,17 @@ class ActionManager(ManagerBase):
     def term(self, name: str) -> ActionTerm:
         return self.get_term(name)
 
+    def clip_bounds(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """(action_dim,) lower and upper bounds of the raw action, each term's ``clip`` over its columns and
+        -inf / +inf where a term has none: the range outside which the env sees the clip, not the action."""
+        low = torch.full((self.action_dim,), -torch.inf, device=self.action.device)
+        high = torch.full((self.action_dim,), torch.inf, device=self.action.device)
+        for term in self._terms:
+            if term.cfg.clip is not None:
+                columns = self.term_slices[term.name]
+                low[columns], high[columns] = term.cfg.clip
+        return low, high
+
     def process(self, action: torch.Tensor) -> None:
         """Record the raw action and let every term write its simulation inputs.
 

@@ -144,5 +144,6 @@ def tac_loco_train_cfg(
             **PPO_HYPERPARAMETERS,
             "learning_rate": learning_rate,
             "entropy_coef": entropy_coef,
+            "action_bound_coef": 0.0,
         },
     }

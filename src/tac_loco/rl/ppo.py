@@ -67,8 +67,16 @@ def mixed_surrogate(
     return torch.max(surrogate, surrogate_clipped).mean(dim=0).sum()
 
 
-PPO_LOSS_KEYS = ("surrogate", "value_loco", "value_manip", "entropy", "roa", "kl")
+PPO_LOSS_KEYS = ("surrogate", "value_loco", "value_manip", "entropy", "roa", "kl", "action_bound")
 """The mean losses of a PPO update, in the order they are summed on the device."""
+
+
+def action_bound_loss(mean: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.Tensor:
+    """``mean_b sum_j max(0, mu_bj - high_j)^2 + max(0, low_j - mu_bj)^2`` for the (B, A) Gaussian means ``mu`` and
+    the (A,) bounds: zero inside them. Past a bound the env clips every sample to the same action, so the surrogate
+    gives the mean no gradient there and only this term pulls it back (our addition, not the paper's PPO;
+    docs/results.md, "The gripper action beyond its clip")."""
+    return (torch.clamp_min(mean - high, 0.0).square() + torch.clamp_min(low - mean, 0.0).square()).sum(-1).mean()
 
 
 class TwoStreamPPO(PPO):
@@ -90,14 +98,24 @@ class TwoStreamPPO(PPO):
         adaptation_interval: int = 20,
         roa_coef_schedule: Sequence[float] = (0.0, 0.1, 3000, 7000),
         graph_update: bool = False,
+        action_bound_coef: float = 0.0,
+        action_bounds: tuple[torch.Tensor, torch.Tensor] | None = None,
         **ppo_kwargs,
     ) -> None:
         """``roa_coef_schedule`` is (start, end, delay, duration) in updates; ``adaptation_interval`` 0 disables the
         adaptation iterations (the history encoder is then never trained). ``graph_update`` (ours; the run key
         ``cuda_graph_update``; CUDA and one GPU only) replays each PPO update from the second on as one captured
         CUDA graph: the same kernels on the same inputs, without the host launching the kernels of some 20
-        mini-batch steps one by one."""
+        mini-batch steps one by one. ``action_bound_coef`` (ours; 0, the default, is the paper's PPO) weighs
+        ``action_bound_loss`` of the actor's means against ``action_bounds``, the (A,) low and high bounds past which
+        the env clips each action (``ActionManager.clip_bounds``)."""
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        if not action_bound_coef >= 0.0:
+            raise ValueError(f"algorithm.action_bound_coef must be >= 0 (0: no bound loss), got {action_bound_coef}")
+        if action_bound_coef > 0.0 and action_bounds is None:
+            raise ValueError("algorithm.action_bound_coef > 0 needs action_bounds (the env's action clip bounds)")
+        self.action_bound_coef = float(action_bound_coef)
+        self._action_bounds = None if action_bounds is None else tuple(b.to(self.device) for b in action_bounds)
         if graph_update and torch.device(self.device).type != "cuda":
             raise ValueError(
                 f"cuda_graph_update=true (train.cuda_graph_update) needs a CUDA device, got device={self.device!r}"
@@ -310,7 +328,7 @@ class TwoStreamPPO(PPO):
 
     def _ppo_step(self, batch: RolloutStorage.Batch) -> torch.Tensor:
         """One mini-batch step: the mixed clipped surrogate, both value losses, the entropy bonus and the ROA term,
-        one optimizer step; returns the detached (surrogate, value_loco, value_manip, entropy, roa, kl)."""
+        the action bound, one optimizer step; returns the detached ``PPO_LOSS_KEYS``."""
         actor = self._raw_actor
         advantages = batch.advantages
         if self.normalize_advantage_per_mini_batch:
@@ -327,11 +345,15 @@ class TwoStreamPPO(PPO):
         with torch.no_grad():
             history_latent = actor.history_latent(batch.observations)
         roa = (privileged_latent - history_latent).norm(dim=-1).mean()
+        bound = surrogate.new_zeros(())
+        if self._action_bounds is not None:
+            bound = action_bound_loss(actor.output_mean, *self._action_bounds)
         loss = (
             surrogate
             + self.value_loss_coef * value_losses.sum()
             - self.entropy_coef * entropy
             + self._roa_coef_tensor * roa
+            + self.action_bound_coef * bound
         )
         self.optimizer.zero_grad()
         loss.backward()
@@ -341,7 +363,7 @@ class TwoStreamPPO(PPO):
         nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
         self.optimizer.step()
         with torch.no_grad():
-            return torch.stack((surrogate, *value_losses, entropy, roa, kl))
+            return torch.stack((surrogate, *value_losses, entropy, roa, kl, bound))
 
     def _update_history_encoder(self) -> dict[str, float]:
         """DWBC's adaptation step: the history latent regresses onto the detached privileged latent."""
@@ -427,6 +449,12 @@ class TwoStreamPPO(PPO):
         storage = GroupRolloutStorage(
             env.num_envs, cfg["num_steps_per_env"], obs, [env.num_actions], num_groups, device
         )
+        bounds = None
+        if alg_cfg.get("action_bound_coef", 0.0) > 0.0:
+            manager = getattr(getattr(env, "unwrapped", env), "action_manager", None)
+            if manager is None:
+                raise ValueError("algorithm.action_bound_coef > 0 needs an env with an action_manager (its clips)")
+            bounds = manager.clip_bounds()
         alg = alg_class(
             actor,
             critic,
@@ -434,6 +462,7 @@ class TwoStreamPPO(PPO):
             device=device,
             **alg_cfg,
             graph_update=cfg.get("cuda_graph_update", False),
+            action_bounds=bounds,
             multi_gpu_cfg=cfg["multi_gpu"],
         )
         alg.compile(cfg.get("torch_compile_mode"))
