@@ -492,33 +492,20 @@ def test_gpu_suite_repro_continues_a_finished_run_past_the_schedule_to_repro_tot
 
 
 def test_gpu_suite_repro_appends_the_overrides_it_is_given(tmp_path):
-    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
-    repo.mkdir()
-    bin_dir.mkdir()
-    (bin_dir / "python").write_text(f'#!/bin/bash\necho "$@" >> {tmp_path / "calls"}\n')
-    (bin_dir / "python").chmod(0o755)
-    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
-           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "no_task", "RUN": "r0", "CUDA_GRAPH": "false",
-           "REPRO_TOTAL": "2000", "REPRO_OVERRIDES": "agent.algorithm.action_bound_coef=0.01 seed=3"}
-    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
-                   capture_output=True, text=True, timeout=120)
-    call = (tmp_path / "calls").read_text().strip()
+    calls = tmp_path / "calls"
+    _run_with_python_shim(tmp_path, f'echo "$@" >> {calls}', PLAN="repro", TASKS="no_task", RUN="r0",
+                          CUDA_GRAPH="false", REPRO_TOTAL="2000",
+                          REPRO_OVERRIDES="agent.algorithm.action_bound_coef=0.01 seed=3")
+    call = calls.read_text().strip()
     assert call.endswith("train.cuda_graph_update=false agent.algorithm.action_bound_coef=0.01 seed=3"), call
 
 
 @pytest.mark.parametrize(("parallel", "overlap"), [("1", True), ("0", False)])
 def test_gpu_suite_repro_trains_the_tasks_at_once_only_with_repro_parallel(tmp_path, parallel: str, overlap: bool):
-    repo, session, bin_dir = tmp_path / "repo", tmp_path / "session", tmp_path / "bin"
-    repo.mkdir()
-    bin_dir.mkdir()
     calls = tmp_path / "calls"  # each fake training writes its start, sleeps, then writes its end
-    (bin_dir / "python").write_text(f'#!/bin/bash\necho "start $2" >> {calls}\nsleep 2\necho "end $2" >> {calls}\n')
-    (bin_dir / "python").chmod(0o755)
-    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}", "S": str(session),
-           "OUT": str(tmp_path / "out"), "PLAN": "repro", "TASKS": "task_a task_b", "RUN": "r0", "CUDA_GRAPH": "true",
-           "UPDATE_GRAPH": "true", "REPRO_TOTAL": "2000", "REPRO_PARALLEL": parallel}
-    subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "run"], check=True, env=env, cwd=repo,
-                   capture_output=True, text=True, timeout=120)
+    _run_with_python_shim(tmp_path, f'echo "start $2" >> {calls}\nsleep 2\necho "end $2" >> {calls}', PLAN="repro",
+                          TASKS="task_a task_b", RUN="r0", CUDA_GRAPH="true", UPDATE_GRAPH="true",
+                          REPRO_TOTAL="2000", REPRO_PARALLEL=parallel)
     events = calls.read_text().split("\n")[:4]
     in_turn = ["start task=task_a", "end task=task_a", "start task=task_b", "end task=task_b"]
     if overlap:  # both start before either ends
