@@ -58,7 +58,7 @@ def test_a_training_checkpoint_gives_its_exploration_std_and_an_export_none(tmp_
 
 def test_the_command_prints_one_line_per_policy(capsys):
     rows = action_saturation.main(["zero", "--task", TASK, "--steps", "2", "--num-envs", "2"])
-    printed = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    printed = [json.loads(line) for line in capsys.readouterr().out.splitlines()]  # stdout holds only the rows
     assert printed == rows and len(rows) == 1
     assert rows[0]["policy"] == "zero" and rows[0]["beyond_clip"] == 0.0 and rows[0]["exploration_std"] is None
 

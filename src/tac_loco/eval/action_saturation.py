@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
+from tac_loco.inspect import stdout_to_stderr
 from tac_loco.launch import make_task_env, task_env_cfg
 from tac_loco.policies import Policy, check_policy, make_policy
 
@@ -96,13 +97,15 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     terms = task_env_cfg(args.task).actions  # the task id and the term, checked before the (slow) env build
     if args.term not in terms:
         parser.error(f"--term {args.term!r} is not an action term of {args.task}; allowed: {sorted(terms)}")
-    env = make_task_env(args.task, args.num_envs, args.device, seed=args.seed)
+    with stdout_to_stderr():  # Warp and the runner print to stdout; the JSON lines stand alone there
+        env = make_task_env(args.task, args.num_envs, args.device, seed=args.seed)
     columns = term_columns(env, args.term)
     rows = []
     for name in names:
         torch.manual_seed(args.seed)
         row = {"policy": name, "task": args.task, "steps": args.steps, "num_envs": args.num_envs}
-        row |= raw_action_stats(env, make_policy("POLICY", name, env), args.term, args.steps)
+        with stdout_to_stderr():
+            row |= raw_action_stats(env, make_policy("POLICY", name, env), args.term, args.steps)
         row["exploration_std"] = exploration_std(name, columns)
         print(json.dumps(row), flush=True)
         rows.append(row)
