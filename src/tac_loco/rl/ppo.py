@@ -115,7 +115,9 @@ class TwoStreamPPO(PPO):
         if action_bound_coef > 0.0 and action_bounds is None:
             raise ValueError("algorithm.action_bound_coef > 0 needs action_bounds (the env's action clip bounds)")
         self.action_bound_coef = float(action_bound_coef)
-        self._action_bounds = None if action_bounds is None else tuple(b.to(self.device) for b in action_bounds)
+        self._action_bounds = (
+            tuple(b.to(self.device) for b in action_bounds) if action_bound_coef > 0.0 and action_bounds else None
+        )
         if graph_update and torch.device(self.device).type != "cuda":
             raise ValueError(
                 f"cuda_graph_update=true (train.cuda_graph_update) needs a CUDA device, got device={self.device!r}"
@@ -345,16 +347,16 @@ class TwoStreamPPO(PPO):
         with torch.no_grad():
             history_latent = actor.history_latent(batch.observations)
         roa = (privileged_latent - history_latent).norm(dim=-1).mean()
-        bound = surrogate.new_zeros(())
-        if self._action_bounds is not None:
-            bound = action_bound_loss(actor.output_mean, *self._action_bounds)
         loss = (
             surrogate
             + self.value_loss_coef * value_losses.sum()
             - self.entropy_coef * entropy
             + self._roa_coef_tensor * roa
-            + self.action_bound_coef * bound
         )
+        bound = surrogate.new_zeros(())  # logged as 0 where the bound is off: the paper's loss, no ops added to it
+        if self._action_bounds is not None:
+            bound = action_bound_loss(actor.output_mean, *self._action_bounds)
+            loss = loss + self.action_bound_coef * bound
         self.optimizer.zero_grad()
         loss.backward()
         if self.is_multi_gpu:
