@@ -453,7 +453,7 @@ class TwoStreamPPO(PPO):
         )
         bounds = None
         if alg_cfg.get("action_bound_coef", 0.0) > 0.0:
-            manager = getattr(getattr(env, "unwrapped", env), "action_manager", None)
+            manager = getattr(env, "action_manager", None)  # our envs are registered and used unwrapped
             if manager is None:
                 raise ValueError("algorithm.action_bound_coef > 0 needs an env with an action_manager (its clips)")
             bounds = manager.clip_bounds()
