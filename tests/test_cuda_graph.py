@@ -12,6 +12,7 @@ from tac_loco.rl.runner import TacLocoRunner
 from tac_loco.utils.cuda_graph import CapturedGraph, copy_all, restore_rebound_state, state_leaves
 
 TASK = "TacLoco-Go2-WX250s-Tactile-v0"
+REPLAY_TOLERANCE = 1e-2  # the replayed env step against the eager one after 30 steps (see the test's docstring)
 needs_cuda = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
 
 
@@ -111,7 +112,13 @@ def test_runner_refuses_cuda_graph_on_the_cpu():
 
 @needs_cuda
 def test_replayed_env_step_matches_the_eager_step():
-    """Two envs built alike step from the same generator state: one eagerly, one through a captured graph."""
+    """Two envs built alike step from the same generator state: one eagerly, one through a captured graph.
+
+    The GPU physics sums contacts with atomics, so even two eager envs drift apart: after these 30 steps, on an H200
+    at the solver cap of 7 (2026-12-24), two eager envs differed by up to 4.1e-4 in an observation and the replayed
+    one from the eager one by 2.0e-3 and 2.2e-3 (two runs); on the CPU, a 1e-6 nudge of one step's actions grows to
+    3.0e-4 over them. ``REPLAY_TOLERANCE`` sits above that drift and below what a stale or skipped replay leaves:
+    one step changes the policy observations of 16 envs by up to 0.38 (CPU, the same actions)."""
     envs = [make_task_env(TASK, 16, "cuda:0", seed=0) for _ in range(2)]
     actions = 0.3 * torch.randn(16, envs[0].num_actions, device="cuda:0", generator=torch.Generator("cuda:0"))
     for env in envs:  # eager warm-up of both: every kernel loaded, every lazy buffer built
@@ -131,9 +138,9 @@ def test_replayed_env_step_matches_the_eager_step():
     assert torch.equal(graph_dones, eager_dones)
     for group, eager_group in eager_obs.items():
         difference = (graph_obs[group] - eager_group).abs().max().item()
-        assert difference < 1e-3, f"observation group {group!r} differs by {difference}"
-    assert torch.allclose(graph_reward, eager_reward, atol=1e-3)
-    assert torch.allclose(replayed.sim.data.root_pose, eager.sim.data.root_pose, atol=1e-3)
+        assert difference < REPLAY_TOLERANCE, f"observation group {group!r} differs by {difference}"
+    assert torch.allclose(graph_reward, eager_reward, atol=REPLAY_TOLERANCE)
+    assert torch.allclose(replayed.sim.data.root_pose, eager.sim.data.root_pose, atol=REPLAY_TOLERANCE)
 
 
 @needs_cuda
