@@ -4,6 +4,8 @@ one update to the next); on a GPU, that the replayed updates give the eager upda
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 import torch
 from test_rl_fake_env import FakeTwoGroupEnv
@@ -58,14 +60,22 @@ def test_every_input_of_the_update_keeps_its_memory_across_updates() -> None:
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
-@pytest.mark.parametrize("adaptation_interval", [0, 2])
-def test_replayed_updates_give_the_eager_updates_losses_and_weights(adaptation_interval: int) -> None:
+@pytest.mark.parametrize(("adaptation_interval", "action_bound_coef"), [(0, 0.0), (2, 0.0), (2, 0.01)])
+def test_replayed_updates_give_the_eager_updates_losses_and_weights(
+    adaptation_interval: int, action_bound_coef: float
+) -> None:
+    """With ``action_bound_coef`` the clips are tight (1e-3), so the fresh actor's means lie past them and the bound
+    term is part of every replayed loss."""
     from test_rl_sync_free import DeviceEnv
 
     def train(graph_update: bool) -> tuple[list[dict[str, float]], torch.Tensor, TwoStreamPPO]:
         torch.manual_seed(0)
         cfg = small_cfg(num_steps_per_env=8, adaptation_interval=adaptation_interval, cuda_graph_update=graph_update)
-        runner = TacLocoRunner(DeviceEnv(num_envs=256), cfg, None, "cuda:0", run_config={})
+        cfg["algorithm"]["action_bound_coef"] = action_bound_coef
+        env = DeviceEnv(num_envs=256)
+        bounds = (torch.full((env.num_actions,), -1e-3), torch.full((env.num_actions,), 1e-3))
+        env.action_manager = SimpleNamespace(clip_bounds=lambda: bounds)  # type: ignore[attr-defined]
+        runner = TacLocoRunner(env, cfg, None, "cuda:0", run_config={})
         losses: list[dict[str, float]] = []
         update = runner.alg.update
         runner.alg.update = lambda: losses.append(update()) or losses[-1]  # type: ignore[method-assign]
@@ -78,6 +88,8 @@ def test_replayed_updates_give_the_eager_updates_losses_and_weights(adaptation_i
     assert graphed._update_graph is not None and graphed._update_graph.captured
     for iteration, (eager, graph) in enumerate(zip(eager_losses, graph_losses, strict=True)):
         assert graph.keys() == eager.keys()
+        if "action_bound" in eager:  # a PPO update, not an adaptation one
+            assert (eager["action_bound"] > 0.0) == (action_bound_coef > 0.0), (iteration, eager["action_bound"])
         for key, value in eager.items():
             assert graph[key] == pytest.approx(value, rel=1e-5, abs=1e-7), (iteration, key)
     torch.testing.assert_close(graph_weights, eager_weights, rtol=1e-5, atol=1e-6)
