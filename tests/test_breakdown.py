@@ -2,6 +2,7 @@
 
 import gzip
 import json
+import math
 
 import pytest
 import torch
@@ -42,6 +43,15 @@ def test_without_within_every_episode_is_one_group_and_a_yes_no_quantity_splits_
     rows = breakdown(summary_with_failures_under_a_lasting_pull(), by="pull_released")
     assert [(row.within, row.by_range, row.episodes, row.success_rate) for row in rows] == [
         ("all", "pull_released: no", 4, 0.5), ("all", "pull_released: yes", 4, 1.0)]
+
+
+def test_an_episode_with_a_null_value_is_left_out_of_the_groups_by_it():
+    summary = summary_with_failures_under_a_lasting_pull()
+    summary["per_episode"]["peak_pull_force_n"][7] = None  # evaluate.py writes a non-finite value as null
+    summary["per_episode"]["final_ee_error_m"][6] = None
+    rows = breakdown(summary, by="peak_pull_force_n", within="pull_released", bins=2)
+    assert [row.episodes for row in rows] == [2, 1, 2, 2]
+    assert rows[1].success_rate == 0.0 and math.isnan(rows[1].median_final_ee_error_m)  # its one EE error is null
 
 
 def test_quantile_bins_cover_every_episode_once():

@@ -12,6 +12,7 @@ snapped (docs/results.md, "Where the full method's unsuccessful episodes lie").
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
 from typing import Any
@@ -41,12 +42,16 @@ class GroupRow:
 
 
 def per_episode_tensors(summary: dict[str, Any], keys: list[str]) -> dict[str, torch.Tensor]:
-    """The summary's (E,) per-episode lists for ``keys``; ``ValueError`` naming a missing key and the allowed ones."""
+    """The summary's (E,) per-episode lists for ``keys``, NaN where the summary holds null (a non-finite value);
+    ``ValueError`` naming a missing key and the allowed ones."""
     per_episode = summary.get("per_episode") or {}
     for key in keys:
         if key not in per_episode:
             raise ValueError(f"per-episode key {key!r} is not in this summary; allowed: {sorted(per_episode)}")
-    return {key: torch.tensor(per_episode[key], dtype=torch.float64) for key in keys}
+    return {
+        key: torch.tensor([math.nan if value is None else value for value in per_episode[key]], dtype=torch.float64)
+        for key in keys
+    }
 
 
 def is_yes_no(values: torch.Tensor) -> bool:
@@ -56,10 +61,12 @@ def is_yes_no(values: torch.Tensor) -> bool:
 
 def group_masks(values: torch.Tensor, bins: int) -> list[tuple[str, torch.Tensor]]:
     """(label, (E,) mask) per group: ``no`` / ``yes`` for a yes/no quantity, else ``bins`` quantile bins (each
-    holding about E / bins episodes; ties at an edge go to the lower bin), labelled by their value range."""
-    if is_yes_no(values):
+    holding about E / bins episodes; ties at an edge go to the lower bin), labelled by their value range. A NaN
+    value is in no group."""
+    finite = values[~values.isnan()]
+    if is_yes_no(finite):
         return [("no", values == 0), ("yes", values == 1)]
-    edges = torch.quantile(values, torch.linspace(0.0, 1.0, bins + 1, dtype=values.dtype))
+    edges = torch.quantile(finite, torch.linspace(0.0, 1.0, bins + 1, dtype=values.dtype))
     masks = []
     for index in range(bins):
         low, high = edges[index], edges[index + 1]
@@ -70,14 +77,15 @@ def group_masks(values: torch.Tensor, bins: int) -> list[tuple[str, torch.Tensor
 
 def breakdown(summary: dict[str, Any], by: str, within: str | None = None, bins: int = 4) -> list[GroupRow]:
     """Rows of ``summary``'s episodes grouped by ``by`` (quantile bins or yes/no) inside each value of the yes/no
-    ``within`` quantity (one group of all episodes when it is None); empty groups are left out."""
+    ``within`` quantity (one group of all episodes when it is None); empty groups, and episodes whose ``by`` or
+    ``within`` value is null, are left out."""
     if bins < 1:
         raise ValueError(f"--bins must be at least 1, got {bins}")
     keys = [*RATES, MEDIAN_KEY, by] + ([within] if within else [])
     columns = per_episode_tensors(summary, list(dict.fromkeys(keys)))
     outer: list[tuple[str, torch.Tensor]] = [("all", torch.ones_like(columns[by], dtype=torch.bool))]
     if within:
-        if not is_yes_no(columns[within]):
+        if not is_yes_no(columns[within][~columns[within].isnan()]):
             raise ValueError(f"--within {within!r} must be a yes/no (0 or 1) per-episode quantity, e.g. pull_released")
         outer = [(f"{within}: {label}", mask) for label, mask in group_masks(columns[within], bins)]
     rows = []
@@ -90,7 +98,7 @@ def breakdown(summary: dict[str, Any], by: str, within: str | None = None, bins:
                 continue
             picked = {key: values[outer_mask][mask] for key, values in columns.items()}
             rows.append(GroupRow(outer_label, f"{by}: {label}", episodes, picked["success"].mean().item(),
-                                 picked["held"].mean().item(), picked[MEDIAN_KEY].median().item()))
+                                 picked["held"].mean().item(), picked[MEDIAN_KEY].nanmedian().item()))
     return rows
 
 
