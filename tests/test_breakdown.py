@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from tac_loco.eval.breakdown import breakdown, group_masks, is_yes_no, main
+from tac_loco.eval.breakdown import breakdown, group_masks, is_yes_no, main, row_names
 
 
 def summary_with_failures_under_a_lasting_pull() -> dict:
@@ -82,3 +82,9 @@ def test_the_command_reads_a_gzipped_summary_and_writes_the_table(tmp_path, caps
     assert table == capsys.readouterr().out
     assert "| tac_loco | pull_released: no | peak_pull_force_n: 5 to 9 | 2 | 0.0 % | 100.00 % | 60.0 |" in table
     assert len(table.splitlines()) == 2 + 4
+
+
+def test_summaries_of_one_policy_under_other_env_settings_are_named_by_their_files():
+    summary = summary_with_failures_under_a_lasting_pull()
+    assert row_names([summary, summary], ["a.json", "b.json"]) == ["tac_loco, a.json", "tac_loco, b.json"]
+    assert row_names([summary], ["a.json"]) == ["tac_loco"]

@@ -108,6 +108,13 @@ def markdown_rows(name: str, rows: list[GroupRow]) -> list[str]:
             f"{100 * row.held_rate:.2f} % | {1000 * row.median_final_ee_error_m:.1f} |" for row in rows]
 
 
+def row_names(summaries: list[dict[str, Any]], paths: list[str]) -> list[str]:
+    """``distinct_labels``, with the summary's file where two still share a name (the same policy evaluated under
+    env overrides that the summary's scenario does not record)."""
+    names = distinct_labels(summaries)
+    return [f"{name}, {path}" if names.count(name) > 1 else name for name, path in zip(names, paths, strict=True)]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tac_loco.eval.breakdown", description=__doc__.split("\n")[0])
     parser.add_argument("summaries", nargs="+", help="evaluate.py summaries (eval.out=...), .json.gz too")
@@ -120,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     summaries = [load_summary(path) for path in args.summaries]
     lines = ["| policy | within | group | episodes | success | held to the end | median final EE error (mm) |",
              "|" + " --- |" * 7]
-    for summary, name in zip(summaries, distinct_labels(summaries), strict=True):
+    for summary, name in zip(summaries, row_names(summaries, args.summaries), strict=True):
         lines += markdown_rows(name, breakdown(summary, args.by, args.within, args.bins))
     table = "\n".join(lines) + "\n"
     if args.markdown:
