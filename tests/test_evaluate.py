@@ -13,6 +13,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from tac_loco.env_tree import register_env_group
 from tac_loco.eval import compare
 from tac_loco.eval.evaluation import evaluate
 from tac_loco.eval.metrics import DISTRIBUTION_KEYS, distribution, retention_curve
@@ -23,6 +24,7 @@ from tac_loco.policies import PolicyError
 from tac_loco.run_checks import RunConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
+register_env_group(ROOT / "tasks" / "task")  # as evaluate.py does: the config's env tree takes env.<key> overrides
 EPISODES, NUM_ENVS = 5, 3
 """Not a multiple: the last round counts only 2 of the 3 envs."""
 
@@ -171,7 +173,8 @@ def test_distribution_counts_every_finite_value():
 
 @pytest.fixture(scope="module")
 def evaluation(tmp_path_factory):
-    """The same seeded evaluation (sphere, extra pushes, random policy) run twice into two folders."""
+    """The same seeded evaluation (sphere, extra pushes, random policy, the solver cap of 10) run twice into two
+    folders."""
     runs = []
     for name in ("first", "second"):
         folder = tmp_path_factory.mktemp(name)
@@ -181,6 +184,7 @@ def evaluation(tmp_path_factory):
             "eval.policy=random",
             "eval.object=sphere",
             "eval.disturbance_n=5.6",
+            "env.scene.physics.iterations=10",
             f"eval.out={folder / 'summary.json'}",
             f"eval.plots_dir={folder}",
         )
@@ -192,6 +196,7 @@ def test_summary_holds_every_figure_with_exact_counts(evaluation):
     summary, folder = evaluation[0]
     assert summary["episodes"] == EPISODES and summary["num_envs"] == NUM_ENVS
     assert summary["scenario"] == {"object": "sphere", "disturbance_n": 5.6, "gripper_offset": None}
+    assert summary["env_changes"] == {"env.scene.physics.iterations": 10}  # the env tree's override, not the 7
     assert all(len(values) == EPISODES for values in summary["per_episode"].values())
     for key in DISTRIBUTION_KEYS:
         stats = summary["distributions"][key]

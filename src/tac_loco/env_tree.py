@@ -115,16 +115,29 @@ def physics_differences(trained: Mapping[str, Any], cfg: Any) -> list[str]:
     return env_tree_differences({"scene": {"physics": trained}}, {"scene": {"physics": physics_settings(cfg)}})
 
 
-def env_tree_differences(trained: Mapping[str, Any], current: Mapping[str, Any], path: str = "") -> list[str]:
+def env_tree_differences(trained: Mapping[str, Any], current: Mapping[str, Any]) -> list[str]:
     """The keys whose values differ between two env trees, each as ``env.<key>: trained <value>, here <value>``."""
+    return [
+        f"{_key(path)}: trained {_shown(old)}, here {_shown(new)}" for path, old, new in _differing(trained, current, "")
+    ]
+
+
+def env_tree_changes(default: Mapping[str, Any], current: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"env.<key>": value}`` for each leaf of ``current`` that differs from ``default`` (e.g. a task's env tree
+    against a run's), so that a result records the settings it was measured under beyond its task's."""
+    return {_key(path): new for path, _, new in _differing(default, current, "") if new is not _OMIT}
+
+
+def _differing(old_tree: Mapping[str, Any], new_tree: Mapping[str, Any], path: str) -> list[tuple[str, Any, Any]]:
+    """(dotted path, old value, new value) of every leaf that differs; ``_OMIT`` for a side that lacks it."""
     differences = []
-    for key in [*trained, *(key for key in current if key not in trained)]:
+    for key in [*old_tree, *(key for key in new_tree if key not in old_tree)]:
         item_path = f"{path}.{key}" if path else str(key)
-        old, new = trained.get(key, _OMIT), current.get(key, _OMIT)
+        old, new = old_tree.get(key, _OMIT), new_tree.get(key, _OMIT)
         if isinstance(old, Mapping) and isinstance(new, Mapping):
-            differences += env_tree_differences(old, new, item_path)
+            differences += _differing(old, new, item_path)
         elif old != new:
-            differences.append(f"{_key(item_path)}: trained {_shown(old)}, here {_shown(new)}")
+            differences.append((item_path, old, new))
     return differences
 
 
