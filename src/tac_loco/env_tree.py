@@ -117,9 +117,8 @@ def physics_differences(trained: Mapping[str, Any], cfg: Any) -> list[str]:
 
 def env_tree_differences(trained: Mapping[str, Any], current: Mapping[str, Any]) -> list[str]:
     """The keys whose values differ between two env trees, each as ``env.<key>: trained <value>, here <value>``."""
-    return [
-        f"{_key(path)}: trained {_shown(old)}, here {_shown(new)}" for path, old, new in _differing(trained, current, "")
-    ]
+    differing = _differing(trained, current, "")
+    return [f"{_key(path)}: trained {_shown(old)}, here {_shown(new)}" for path, old, new in differing]
 
 
 def env_tree_changes(default: Mapping[str, Any], current: Mapping[str, Any]) -> dict[str, Any]:
