@@ -14,7 +14,7 @@ from hydra.errors import ConfigCompositionException
 import play
 import tac_loco.launch
 import train
-from tac_loco.env_tree import apply_env_tree, env_cfg_transform, env_tree, env_tree_differences
+from tac_loco.env_tree import apply_env_tree, env_cfg_transform, env_tree, env_tree_changes, env_tree_differences
 from tac_loco.eval import evaluation
 from tac_loco.launch import make_task_env, task_env_cfg, task_file_ids
 from tac_loco.run_checks import RunConfigError
@@ -155,6 +155,17 @@ def test_differences_name_each_key_with_both_values():
         "env.episode_length_s: trained 8.5, here 15.0",
         "env.events.push: trained absent, here a mapping",
     ]
+
+
+def test_changes_map_each_changed_leaf_to_its_value_and_leave_out_removed_keys():
+    default = {"episode_length_s": 8.5, "events": {"pull": {"params": {"range": [0, 1], "gone": 2}}}}
+    current = {"episode_length_s": 15.0, "events": {"pull": {"params": {"range": [10, 10]}}, "push": {"mode": "reset"}}}
+    assert env_tree_changes(default, current) == {
+        "env.episode_length_s": 15.0,
+        "env.events.pull.params.range": [10, 10],
+        "env.events.push": {"mode": "reset"},
+    }
+    assert env_tree_changes(current, current) == {}
 
 
 def test_cfg_job_prints_the_agent_and_env_trees():
