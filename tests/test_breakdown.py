@@ -7,7 +7,8 @@ import math
 import pytest
 import torch
 
-from tac_loco.eval.breakdown import breakdown, group_masks, is_yes_no, main, row_names
+from tac_loco.eval.breakdown import breakdown, group_masks, is_yes_no, main
+from tac_loco.eval.plots import distinct_labels
 
 
 def summary_with_failures_under_a_lasting_pull() -> dict:
@@ -86,5 +87,5 @@ def test_the_command_reads_a_gzipped_summary_and_writes_the_table(tmp_path, caps
 
 def test_summaries_of_one_policy_under_other_env_settings_are_named_by_their_files():
     summary = summary_with_failures_under_a_lasting_pull()
-    assert row_names([summary, summary], ["a.json", "b.json"]) == ["tac_loco, a.json", "tac_loco, b.json"]
-    assert row_names([summary], ["a.json"]) == ["tac_loco"]
+    assert distinct_labels([summary, summary], ["a.json", "b.json"]) == ["tac_loco, a.json", "tac_loco, b.json"]
+    assert distinct_labels([summary], ["a.json"]) == ["tac_loco"]

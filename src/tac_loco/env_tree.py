@@ -97,6 +97,14 @@ def env_cfg_transform(cfg: DictConfig) -> CfgTransform:
     return functools.partial(apply_env_tree, tree=tree)
 
 
+def run_env_changes(cfg: DictConfig) -> dict[str, Any]:
+    """``env_tree_changes`` of a composed run config's env tree against its task's: what a result was measured
+    under beyond the task's own settings."""
+    from tac_loco.launch import task_env_cfg
+
+    return env_tree_changes(env_settings(env_tree(task_env_cfg(cfg.task.id))), hydra_env_tree(cfg))
+
+
 def apply_env_tree(cfg: ManagerBasedRlEnvCfg, tree: Mapping[str, Any]) -> None:
     """Set the values of ``tree`` (all of ``env_tree(cfg)`` or part of it) on ``cfg`` in place; nested dataclasses
     that change are replaced (``dataclasses.replace``: frozen ones too, their checks run again)."""

@@ -92,11 +92,12 @@ def breakdown(summary: dict[str, Any], by: str, within: str | None = None, bins:
     for outer_label, outer_mask in outer:
         if not outer_mask.any():
             continue
-        for label, mask in group_masks(columns[by][outer_mask], bins):
+        inside = {key: values[outer_mask] for key, values in columns.items()}
+        for label, mask in group_masks(inside[by], bins):
             episodes = int(mask.sum())
             if episodes == 0:
                 continue
-            picked = {key: values[outer_mask][mask] for key, values in columns.items()}
+            picked = {key: values[mask] for key, values in inside.items()}
             rows.append(GroupRow(outer_label, f"{by}: {label}", episodes, picked["success"].mean().item(),
                                  picked["held"].mean().item(), picked[MEDIAN_KEY].nanmedian().item()))
     return rows
@@ -106,13 +107,6 @@ def markdown_rows(name: str, rows: list[GroupRow]) -> list[str]:
     """The table lines of one summary's rows, its name in the first column."""
     return [f"| {name} | {row.within} | {row.by_range} | {row.episodes} | {100 * row.success_rate:.1f} % | "
             f"{100 * row.held_rate:.2f} % | {1000 * row.median_final_ee_error_m:.1f} |" for row in rows]
-
-
-def row_names(summaries: list[dict[str, Any]], paths: list[str]) -> list[str]:
-    """``distinct_labels``, with the summary's file where two still share a name (the same policy evaluated under
-    env overrides that the summary's scenario does not record)."""
-    names = distinct_labels(summaries)
-    return [f"{name}, {path}" if names.count(name) > 1 else name for name, path in zip(names, paths, strict=True)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     summaries = [load_summary(path) for path in args.summaries]
     lines = ["| policy | within | group | episodes | success | held to the end | median final EE error (mm) |",
              "|" + " --- |" * 7]
-    for summary, name in zip(summaries, row_names(summaries, args.summaries), strict=True):
+    for summary, name in zip(summaries, distinct_labels(summaries, args.summaries), strict=True):
         lines += markdown_rows(name, breakdown(summary, args.by, args.within, args.bins))
     table = "\n".join(lines) + "\n"
     if args.markdown:

@@ -15,7 +15,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from tac_loco.env_tree import env_cfg_transform, env_settings, env_tree, env_tree_changes, hydra_env_tree
+from tac_loco.env_tree import env_cfg_transform, run_env_changes
 from tac_loco.eval.metrics import headline, summarize
 from tac_loco.eval.plots import plot_retention, write_plots
 from tac_loco.eval.rollout import (
@@ -28,7 +28,7 @@ from tac_loco.eval.rollout import (
     run_episodes,
 )
 from tac_loco.eval.scenario import CfgTransform, Scenario, chain
-from tac_loco.launch import make_task_env, resolve_device, task_env_cfg
+from tac_loco.launch import make_task_env, resolve_device
 from tac_loco.policies import check_policy, make_policy
 from tac_loco.run_checks import RunConfigError, check_positive_int, check_run_cfg
 from tac_loco.utils.atomic import atomic_write_text
@@ -96,7 +96,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
         "device": device,
         "num_envs": env.num_envs,
         "scenario": dataclasses.asdict(scenario),
-        "env_changes": env_tree_changes(env_settings(env_tree(task_env_cfg(cfg.task.id))), hydra_env_tree(cfg)),
+        "env_changes": run_env_changes(cfg),
     }
     summary = summarize(header, per_episode, ended_by, env.termination_manager.term_names, traces.traces)
     _write_outputs(cfg, summary, plots_dir)

@@ -44,18 +44,22 @@ def percent(rate: float) -> str:
     return f"{text} %"
 
 
-def distinct_labels(summaries: list[dict[str, Any]]) -> list[str]:
+def distinct_labels(summaries: list[dict[str, Any]], files: list[str] | None = None) -> list[str]:
     """``label`` of each summary, with the policy it evaluated added where two or more share one (e.g. two
     checkpoints of one task): the run folder of an export (``<run>/exported/policy.pt`` -> ``<run>``), else the
-    policy file's folder, else its whole path."""
+    policy file's folder, else its whole path; and, given the summaries' ``files``, the file where two still share
+    one (the same policy evaluated under env settings that the label does not show)."""
     labels = [label(summary) for summary in summaries]
-    for source in (_policy_run, _policy_folder, _policy_path):
+    extras = [[source(summary) for summary in summaries] for source in (_policy_run, _policy_folder, _policy_path)]
+    if files is not None:
+        extras.append(list(files))
+    for extra in extras:
         repeated = {name for name in labels if labels.count(name) > 1}
         if not repeated:
             break
         labels = [
-            f"{name}, {source(summary)}" if name in repeated and source(summary) else name
-            for name, summary in zip(labels, summaries, strict=True)
+            f"{name}, {more}" if name in repeated and more else name
+            for name, more in zip(labels, extra, strict=True)
         ]
     return labels
 
