@@ -16,6 +16,12 @@ of those ops (the innermost frame of each), the map of where fusing kernels woul
 With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
 (``tac_loco.utils.cuda_graph``: managers and physics in one graph) and replayed, after the eager loops, in the same
 process; ``graph_physics_share`` is its time's share that physics alone takes.
+With ``--graph-managers`` (CUDA only), ``managers_graph_env_steps_per_s`` times the env step with
+``env.graph_managers``: the managers after the physics replayed as one CUDA graph, the physics as the simulation's own
+Warp graph (its first step eager, its second the capture, both in the warm-up), after the eager loops and before the
+whole-step replay; ``managers_graph_physics_share`` as above. Where the whole-step replay is slower than the eager step
+(the tactile task on an H200: docs/benchmarks.md, "CUDA graphs"), this tells whether the managers' launches or the
+physics inside the torch graph cost it.
 With ``--compile-managers``, ``compiled_env_steps_per_s`` times the env step again after ``torch.compile`` of the
 termination, reward and observation managers (``tac_loco.envs.compiled_managers``), in the same process after the
 eager loops (``compile_s``: the warm-up that compiles them; ``compiled_physics_share`` as above); a replayed graph,
@@ -141,6 +147,8 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--cuda-graph", action="store_true", help="also time the env step replayed as a CUDA graph")
     parser.add_argument("--compile-managers", action="store_true",
                         help="also time the env step with its pure-torch managers compiled (torch.compile)")
+    parser.add_argument("--graph-managers", action="store_true",
+                        help="also time the env step with the managers replayed as one CUDA graph (env.graph_managers)")
     parser.add_argument("--op-census", type=int, default=0, metavar="TOP",
                         help="also list the TOP tac_loco functions that dispatch the most of the step's torch ops")
     parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
@@ -148,8 +156,11 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     if args.op_census < 0:
         parser.error(f"--op-census must be >= 0 (0: no census), got {args.op_census}")
-    if args.cuda_graph and not args.device.startswith("cuda"):
-        parser.error(f"--cuda-graph needs a CUDA --device, got {args.device!r}")
+    for flag, given in (("--cuda-graph", args.cuda_graph), ("--graph-managers", args.graph_managers)):
+        if given and not args.device.startswith("cuda"):
+            parser.error(f"{flag} needs a CUDA --device, got {args.device!r}")
+    if args.warmup < 2 and args.graph_managers:
+        parser.error(f"--graph-managers needs --warmup >= 2 (an eager step, then the capture), got {args.warmup}")
 
     try:
         set_physics, physics_fields = physics_transform(args.physics)
@@ -172,6 +183,11 @@ def main(argv: list[str] | None = None) -> dict:
             compile_managers(env)
             compile_s = _timed(lambda: env.step(actions), args.warmup, args.device)
             compiled_s = _timed(lambda: env.step(actions), args.steps, args.device)
+        if args.graph_managers:
+            env.graph_managers = True
+            _timed(lambda: env.step(actions), args.warmup, args.device)
+            managers_graph_s = _timed(lambda: env.step(actions), args.steps, args.device)
+            env.graph_managers = False  # the whole-step capture below records the managers itself
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             graphed = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
             _timed(graphed, args.warmup, args.device)
@@ -197,6 +213,9 @@ def main(argv: list[str] | None = None) -> dict:
         result["compile_s"] = round(compile_s, 2)
         result["compiled_env_steps_per_s"] = round(args.steps * args.num_envs / compiled_s)
         result["compiled_physics_share"] = round(physics_s / compiled_s, 4)
+    if args.graph_managers:
+        result["managers_graph_env_steps_per_s"] = round(args.steps * args.num_envs / managers_graph_s)
+        result["managers_graph_physics_share"] = round(physics_s / managers_graph_s, 4)
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

@@ -49,6 +49,9 @@
 # against REPRO_RANKS=1 REPRO_ENVS=4096 RUN=scale_k1, then training_curve.py --scaling on both runs.
 # REPRO_OVERRIDES: Hydra overrides every repro's train.py gets on top (words without spaces), e.g.
 # REPRO_OVERRIDES=agent.algorithm.action_bound_coef=0.01 RUN=bound_s0 for a variant of a run under its own name.
+# PLAN=managers: env.graph_managers (the managers after the physics replayed as one CUDA graph, the physics as its
+# own Warp graph): its CUDA tests with the whole-step replay's, benchmarks/env.py eager, with it and replayed whole in
+# one process (tactile task, then Go2 alone), and benchmarks/train.py eager beside --graph-managers at 4096 envs.
 # PLAN=soak: benchmarks/soak.py alone, 100 M env-steps at 4096 envs or SOAK_MIN minutes (docs/reliability.md).
 # PLAN=share: SHARE_K (default "1 2 3") graphed training benchmarks at once on the one GPU; with a gain,
 # REPRO_PARALLEL=1 trains a repro's TASKS at once (auto: when a PLAN=share earlier in the plan gained >= 15 %).
@@ -290,6 +293,16 @@ compiled() {  # env.compile_managers: the env step eager / compiled / compiled a
     --cuda-graph --compile-managers
   step compile_train_16384 420 python benchmarks/train.py --num-envs 16384 --iterations 3 --warmup 2 \
     --device cuda:0 --cuda-graph --compile-managers
+}
+
+graphed_managers() {  # env.graph_managers: its tests, the env step three ways in one process, eager training with it
+  local env=(benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph)
+  local train=(benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0)
+  step managers_tests 420 python -m pytest -q tests/test_cuda_graph.py -k "managers or replayed_env_step"
+  step managers_env_4096 300 python "${env[@]}" --task $TASK
+  step managers_go2_env_4096 240 python "${env[@]}" --task TacLoco-Go2-Flat-v0
+  step managers_base_train_4096 240 python "${train[@]}"
+  step managers_train_4096 240 python "${train[@]}" --graph-managers
 }
 
 graph_override() {  # repro's train.cuda_graph; auto: true once graph tests passed on this machine (graph.ok)
@@ -568,7 +581,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph graphtests profile update compile repro eval soak share sweep solver scaling"
+PLANS="plan bench graph graphtests profile update compile managers repro eval soak share sweep solver scaling"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -660,6 +673,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       profile) profiles ;;
       update) graphed_update ;;
       compile) compiled ;;
+      managers) graphed_managers ;;
       repro) repro ;;
       eval) evaluations ;;
       soak) soak ;;

@@ -19,6 +19,8 @@ update with TF32 matmuls (``train.tf32``: about 1e-3 relative error per matmul, 
 warm-up iterations include the compile. ``--cuda-graph-update`` replays each PPO update as one captured CUDA graph
 (``train.cuda_graph_update``): the first iteration trains only the history encoder (an adaptation iteration), the
 second runs the first PPO update eagerly and the third captures it, so it needs ``--warmup 3`` or more.
+``--graph-managers`` builds the env with ``env.graph_managers`` (the managers after the physics replayed as one CUDA
+graph at every env step, the rest eager); it excludes ``--cuda-graph``, whose captured rollout replays them already.
 ``--physics FIELD=VALUE`` (repeatable) sets a ``PhysicsCfg`` field of the task's scene, e.g. ``iterations=10`` for
 the solver cap the runs before 2026-12-22 trained with, beside the default's figure on the same GPU.
 """
@@ -52,9 +54,13 @@ def main(argv: list[str] | None = None) -> dict:
                         help="torch.compile the pure-torch managers (env.compile_managers)")
     parser.add_argument("--cuda-graph-update", action="store_true",
                         help="replay each PPO update as one CUDA graph (train.cuda_graph_update; CUDA only)")
+    parser.add_argument("--graph-managers", action="store_true",
+                        help="replay the env's managers as one CUDA graph each step (env.graph_managers; CUDA only)")
     parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
                         help="set a PhysicsCfg field of the task's scene (e.g. iterations=10)")
     args = parser.parse_args(argv)
+    if args.graph_managers and args.cuda_graph:
+        parser.error("--graph-managers and --cuda-graph exclude each other: the captured rollout replays the managers")
     if args.cuda_graph and args.warmup < 2:
         parser.error(f"--cuda-graph needs --warmup >= 2 (an eager rollout, then the capture), got {args.warmup}")
     if args.cuda_graph_update and args.warmup < 3:
@@ -106,6 +112,7 @@ def main(argv: list[str] | None = None) -> dict:
         "tf32": args.tf32,
         "compile_managers": args.compile_managers,
         "cuda_graph_update": args.cuda_graph_update,
+        "graph_managers": args.graph_managers,
         "physics": physics_fields,
         "iterations_cap": env.cfg.scene.physics.iterations,
         "build_s": round(build_s, 3),
@@ -127,12 +134,14 @@ def main(argv: list[str] | None = None) -> dict:
 def _env_edits(
     args: argparse.Namespace, set_physics: Callable[[ManagerBasedRlEnvCfg], None]
 ) -> Callable[[ManagerBasedRlEnvCfg], None]:
-    """The env config edits of ``--physics`` and ``--compile-managers``."""
+    """The env config edits of ``--physics``, ``--compile-managers`` and ``--graph-managers``."""
 
     def edit(cfg: ManagerBasedRlEnvCfg) -> None:
         set_physics(cfg)
         if args.compile_managers:
             cfg.compile_managers = True
+        if args.graph_managers:
+            cfg.graph_managers = True
 
     return edit
 

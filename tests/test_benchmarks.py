@@ -415,8 +415,8 @@ def _refused_start(tmp_path: Path, **settings: str) -> subprocess.CompletedProce
 def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
     result = _refused_start(tmp_path, PLAN=plan)
     assert f"unknown plan {bad}" in result.stderr
-    assert "allowed: plan bench graph graphtests profile update compile repro eval soak share sweep solver scaling" in (
-        result.stderr)
+    allowed = "plan bench graph graphtests profile update compile managers repro eval soak share sweep solver scaling"
+    assert f"allowed: {allowed}" in result.stderr
 
 
 @pytest.mark.parametrize("setting", ["CUDA_GRAPH", "UPDATE_GRAPH"])
@@ -801,6 +801,33 @@ def test_gpu_suite_update_plan_times_the_old_solver_cap_beside_the_default_when_
     assert rows["update_train_4096"] == f"{train} --cuda-graph-update"
     assert rows["update_tf32_cap10_train_4096"] == f"{train} --cuda-graph-update --tf32 --physics iterations=10"
     assert "update_tf32_train_4096" not in rows and "update_train_16384" not in rows
+
+
+def test_gpu_suite_managers_plan_tests_then_times_the_env_step_three_ways_and_training_with_and_without(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="managers")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    env = "benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph --task"
+    train = "benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0"
+    assert list(rows) == ["managers_tests", "managers_env_4096", "managers_go2_env_4096", "managers_base_train_4096",
+                          "managers_train_4096"]
+    assert rows["managers_tests"].endswith('test_cuda_graph.py -k managers or replayed_env_step')
+    assert rows["managers_env_4096"] == f"{env} TacLoco-Go2-WX250s-Tactile-v0"
+    assert rows["managers_go2_env_4096"] == f"{env} TacLoco-Go2-Flat-v0"
+    assert rows["managers_base_train_4096"] == train and rows["managers_train_4096"] == f"{train} --graph-managers"
+
+
+@pytest.mark.parametrize(
+    ("name", "argv", "message"),
+    [
+        ("env", ["--device", "cpu", "--graph-managers"], "--graph-managers needs a CUDA --device, got 'cpu'"),
+        ("env", ["--device", "cuda:0", "--graph-managers", "--warmup", "1"], "--graph-managers needs --warmup >= 2"),
+        ("train", ["--device", "cpu", "--graph-managers", "--cuda-graph"], "--graph-managers and --cuda-graph exclude"),
+    ],
+)
+def test_a_benchmark_refuses_the_managers_graph_where_it_cannot_run(name, argv, message, capsys):
+    with pytest.raises(SystemExit):
+        load(name).main(argv)
+    assert message in capsys.readouterr().err
 
 
 def test_gpu_suite_update_plan_times_16384_envs_with_tf32_when_asked(tmp_path):

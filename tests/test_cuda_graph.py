@@ -4,11 +4,14 @@ env step and the training rollout replayed on a GPU (skipped without one)."""
 import pytest
 import torch
 import warp as wp
+from omegaconf import OmegaConf
 from tensordict import TensorDict
 
-from tac_loco.envs import rl_cfg
+from tac_loco.envs import rl_cfg, snapshot
 from tac_loco.launch import make_task_env
+from tac_loco.managers import TermCfgError
 from tac_loco.rl.runner import TacLocoRunner
+from tac_loco.run_checks import RunConfigError, check_run_cfg
 from tac_loco.utils.cuda_graph import CapturedGraph, copy_all, restore_rebound_state, state_leaves
 
 TASK = "TacLoco-Go2-WX250s-Tactile-v0"
@@ -141,6 +144,75 @@ def test_replayed_env_step_matches_the_eager_step():
         assert difference < REPLAY_TOLERANCE, f"observation group {group!r} differs by {difference}"
     assert torch.allclose(graph_reward, eager_reward, atol=REPLAY_TOLERANCE)
     assert torch.allclose(replayed.sim.data.root_pose, eager.sim.data.root_pose, atol=REPLAY_TOLERANCE)
+
+
+def test_the_managers_graph_refuses_a_cpu_device_before_the_scene_is_built():
+    def managers_graph(cfg):
+        cfg.graph_managers = True
+
+    with pytest.raises(TermCfgError, match=r"graph_managers=true .* needs a CUDA device .* got device 'cpu'; "
+                                           r"allowed on this device: graph_managers=false"):
+        make_task_env(TASK, 2, "cpu", seed=0, cfg_transform=managers_graph)
+
+
+def test_the_managers_graph_refuses_to_run_inside_another_capture(monkeypatch):
+    env = make_task_env(TASK, 2, "cpu", seed=0)
+    env.graph_managers = True
+    monkeypatch.setattr(torch.cuda, "is_current_stream_capturing", lambda: True)
+    with pytest.raises(RuntimeError, match=r"env.graph_managers=true .* cannot run inside another capture .* "
+                                           r"set one of the two false"):
+        env.step(torch.zeros(2, env.num_actions))
+
+
+def test_the_run_config_refuses_the_managers_graph_inside_a_captured_rollout():
+    cfg = OmegaConf.create({"env": {"graph_managers": True}, "train": {"cuda_graph": True}})
+    with pytest.raises(RunConfigError, match=r"env.graph_managers=true and train.cuda_graph=true exclude each other"):
+        check_run_cfg(cfg, "train")
+    cfg.train.cuda_graph = False
+    check_run_cfg(cfg, "train")
+
+
+def test_a_snapshot_leaves_the_managers_graph_setting_out():
+    """It is a device policy like ``host_checks``: resuming on another machine must not inherit it."""
+    env = make_task_env(TASK, 2, "cpu", seed=0)
+    env.step(torch.zeros(2, env.num_actions))
+    paths = snapshot.capture(env)["objects"]
+    assert not any("graph_managers" in path or "host_checks" in path for path in paths)
+
+
+@needs_cuda
+def test_the_managers_graph_matches_the_eager_step_and_a_reset_drops_it():
+    """The post-physics managers replayed as their own graph, the physics as its Warp graph in between, against an
+    eager env built alike: the same drift bound as the whole-step replay above."""
+    def managers_graph(cfg):
+        cfg.graph_managers = True
+
+    eager = make_task_env(TASK, 16, "cuda:0", seed=0)
+    replayed = make_task_env(TASK, 16, "cuda:0", seed=0, cfg_transform=managers_graph)
+    actions = 0.3 * torch.randn(16, eager.num_actions, device="cuda:0", generator=torch.Generator("cuda:0"))
+    outputs = {}
+    for name, env in (("eager", eager), ("replayed", replayed)):
+        torch.manual_seed(2)
+        for _ in range(30):
+            outputs[name] = env.step(actions)
+    torch.cuda.synchronize()
+    graph = replayed._managers_graph
+    assert graph is not None and graph.captured
+    assert int(replayed.step_count) == int(eager.step_count) == 30 == replayed.common_step_counter
+    (eager_obs, eager_reward, eager_dones, eager_extras), (obs, reward, dones, extras) = outputs.values()
+    assert torch.equal(dones, eager_dones) and sorted(extras["log"]) == sorted(eager_extras["log"])
+    for group, eager_group in eager_obs.items():
+        difference = (obs[group] - eager_group).abs().max().item()
+        assert difference < REPLAY_TOLERANCE, f"observation group {group!r} differs by {difference}"
+    assert torch.allclose(reward, eager_reward, atol=REPLAY_TOLERANCE)
+    assert torch.allclose(replayed.sim.data.root_pose, eager.sim.data.root_pose, atol=REPLAY_TOLERANCE)
+    assert torch.equal(replayed.get_observations()["policy"], obs["policy"])
+    replayed.reset()
+    assert replayed._managers_graph is None
+    for _ in range(3):
+        obs, *_ = replayed.step(actions)
+    assert replayed._managers_graph is not graph and replayed._managers_graph.captured
+    assert all(torch.isfinite(value).all() for value in obs.values())
 
 
 @needs_cuda

@@ -83,6 +83,13 @@ def check_run_cfg(cfg: DictConfig, entry: str) -> None:
             raise RunConfigError(f"train.max_minutes={minutes!r} must be a positive number of minutes or null")
         if minutes <= 0:
             raise RunConfigError(f"train.max_minutes={minutes} must be > 0 (null: no time budget)")
+    _, graph_managers = _lookup(cfg, "env.graph_managers")
+    _, whole_rollout = _lookup(cfg, "train.cuda_graph")
+    if graph_managers is True and whole_rollout is True:
+        raise RunConfigError(
+            "env.graph_managers=true and train.cuda_graph=true exclude each other: the captured rollout already "
+            "replays the managers; set one of them false"
+        )
     for key in OUTPUT_FILES[entry]:
         present, path = _lookup(cfg, key)
         if present:

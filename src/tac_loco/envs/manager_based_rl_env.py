@@ -23,6 +23,7 @@ from tac_loco.managers import (
     TermCfgError,
     TerminationManager,
 )
+from tac_loco.utils.cuda_graph import CapturedGraph
 from tac_loco.utils.masked import as_env_mask
 
 
@@ -40,6 +41,12 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
        dones mask on the device: no host check decides whether any env is done (see ``host_checks``);
     5. commands (timers and resampling), then interval events;
     6. observations, cached for ``get_observations``.
+
+    The managers' graph (``graph_managers``, CUDA only): steps 3-6 launch several hundred small torch kernels, which
+    the host issues one by one. With it they are captured once as a CUDA graph at the second step (the first runs
+    them eagerly, loading every kernel) and replayed from then on, while step 2 keeps the simulation's own Warp
+    graph; a whole-step capture instead records the physics' kernels into the torch graph as well. A reset outside
+    ``step`` (``reset``, ``_reset_idx``) runs eagerly and drops the graph, so the next step captures it again.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": []}  # type: ignore[misc]  # gymnasium.Env's is not a ClassVar
@@ -73,6 +80,10 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """Whether the host may read device values to skip idle work (no env done, no timer due). True on the CPU,
         where such a read is free; False on CUDA, where it would stall the GPU queue: every step then runs the
         masked reset path for all envs. Tests set it False on the CPU to run the CUDA path."""
+        self.graph_managers: bool = cfg.graph_managers
+        """Whether ``step`` replays its post-physics part as a CUDA graph (``cfg.graph_managers``; see the class
+        docstring). Like ``host_checks`` a device policy, not state: snapshots leave it out."""
+        self._managers_graph: CapturedGraph | None = None
         self.extras: dict[str, Any] = {"log": {}, "log_counts": {}}
         self.state_cache: dict[str, Any] = {}
         """Quantities derived from the simulation state that several terms read (e.g. base-frame velocities),
@@ -121,6 +132,12 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """The checks that need no simulation: every term resolves and its params fit, groups are non-empty."""
         if not cfg.episode_length_s > 0.0:
             raise TermCfgError(f"episode_length_s must be positive, got {cfg.episode_length_s}")
+        device = getattr(cfg.scene, "device", "cpu")
+        if cfg.graph_managers and torch.device(device).type != "cuda":
+            raise TermCfgError(
+                "graph_managers=true replays the managers as a CUDA graph and needs a CUDA device "
+                f"(sim.device=cuda:N), got device {device!r}; allowed on this device: graph_managers=false"
+            )
         ActionManager.resolve(cfg.actions)
         ObservationManager.resolve(cfg.observations)
         RewardManager.resolve(cfg.rewards)
@@ -143,6 +160,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """Reset every env (gymnasium signature); rsl_rl never needs it since ``step`` resets done envs."""
         if seed is not None:
             torch.manual_seed(seed)
+        self._managers_graph = None  # an eager reset may rebind the state the graph replays
         log, counts = self._reset(self._all_envs)
         self.extras = {"log": log, "log_counts": counts}
         self.obs_buf = self.observation_manager.compute()
@@ -162,9 +180,37 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """
         self.action_manager.process(self._as_action(action))
         self.sim.step()
+        self.common_step_counter += 1
+        if not self.graph_managers:
+            return self._after_physics()
+        return self._replay_after_physics()
+
+    def _replay_after_physics(self) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
+        """``_after_physics`` through the managers' graph: eager at the first step, captured at the second, replayed
+        after. The outputs are the graph's tensors, overwritten by the next replay; the extras dicts are fresh copies,
+        so a caller that edits them does not edit the next step's."""
+        if torch.cuda.is_current_stream_capturing():
+            raise RuntimeError(
+                "env.graph_managers=true replays the managers as their own CUDA graph, which cannot run inside "
+                "another capture (train.cuda_graph=true captures the whole rollout, managers included): set one of "
+                "the two false"
+            )
+        if self._managers_graph is None:
+            outputs = self._after_physics()
+            self._managers_graph = CapturedGraph(self._after_physics, self.device, self.graph_state_roots)
+            return outputs
+        obs, reward, dones, extras = self._managers_graph()
+        self.state_cache.clear()  # entries memoised while capturing; a replay ran no Python to refresh them
+        extras = {**extras, "log": dict(extras["log"]), "log_counts": dict(extras["log_counts"])}
+        return obs, reward, dones, extras
+
+    def _after_physics(self) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict[str, Any]]:
+        """Steps 3-6 of the class docstring on the state ``sim.step()`` left; ``step``'s return value. With the
+        managers' graph it ends by telling the solver of the model changes the interval events recorded (a reset's
+        are told inside ``reset_masked``), which the next ``sim.step()`` does otherwise: the notification is then
+        replayed with the events, not left to a host flag that a replay never sets."""
         self.state_cache.clear()
         self.episode_length_buf += 1
-        self.common_step_counter += 1
         self.step_count += 1
 
         nonfinite = self.sim.nonfinite_envs()
@@ -187,10 +233,13 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
             "time_outs": self.termination_manager.time_outs,
             "reward_groups": self.reward_manager.group_reward,
         }
+        if self.graph_managers:
+            self.sim.apply_model_changes()
         return self.obs_buf, self.reward_buf, self.reset_buf, self.extras
 
     def _reset_idx(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in ``env_ids`` (an index tensor); their episode logs go to ``extras``."""
+        self._managers_graph = None  # an eager reset may rebind the state the graph replays
         log, counts = self._reset(as_env_mask(env_ids, self.num_envs, self.device))
         self.extras.setdefault("log", {}).update(log)
         self.extras.setdefault("log_counts", {}).update(counts)

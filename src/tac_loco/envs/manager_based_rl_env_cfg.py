@@ -38,3 +38,8 @@ class ManagerBasedRlEnvCfg:
     """``torch.compile`` the termination, reward and observation managers (``tac_loco.envs.compiled_managers``):
     fewer, fused kernels per step; the same results to float rounding. Off by default: compiling costs seconds to
     minutes at the first step and needs a C++ compiler (CPU) or Triton (CUDA)."""
+    graph_managers: bool = False
+    """CUDA only: replay everything an env step does after the physics (terminations, rewards, resets, commands,
+    events, observations) as one CUDA graph, captured at the second step, while the physics keeps its own Warp
+    graph (``tac_loco.envs.ManagerBasedRlEnv``, "the managers' graph"). Ours, off by default until measured on a GPU;
+    a whole-step capture (``train.cuda_graph``) already replays the managers, so the two exclude each other."""

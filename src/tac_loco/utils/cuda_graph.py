@@ -32,9 +32,9 @@ from tensordict import TensorDict
 from tac_loco.utils.state_tree import walk_state
 
 T = TypeVar("T")
-STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer"})
+STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer", "_managers_graph"})
 """Attributes ``state_leaves`` does not follow: back-references (walked from their own root), configs, caches that
-every step empties, the tensorboard writer."""
+every step empties, the tensorboard writer, the env's own managers' graph (its outputs are the graph's, not state)."""
 
 
 @dataclass(frozen=True)
