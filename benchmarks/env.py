@@ -26,6 +26,9 @@ With ``--compile-managers``, ``compiled_env_steps_per_s`` times the env step aga
 termination, reward and observation managers (``tac_loco.envs.compiled_managers``), in the same process after the
 eager loops (``compile_s``: the warm-up that compiles them; ``compiled_physics_share`` as above); a replayed graph,
 timed last, then captures the compiled step.
+Each timed part names itself on stderr when it starts, with the seconds since the start, so a run cut off by a
+timeout shows how far it got; ``--watchdog-s N`` also prints every thread's Python traceback and exits if the run
+takes longer than N seconds (``faulthandler``), which says where a hung step waits.
 ``--physics FIELD=VALUE`` (repeatable) sets a ``PhysicsCfg`` field of the task's scene before it is built, e.g.
 ``iterations=5`` for the solver's iteration cap (``benchmarks/solver_iterations.py`` says why that cap matters).
 """
@@ -34,7 +37,9 @@ from __future__ import annotations
 
 import argparse
 import collections
+import faulthandler
 import json
+import sys
 import time
 import traceback
 import warnings
@@ -153,7 +158,11 @@ def main(argv: list[str] | None = None) -> dict:
                         help="also list the TOP tac_loco functions that dispatch the most of the step's torch ops")
     parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
                         help="set a PhysicsCfg field of the task's scene (e.g. iterations=5)")
+    parser.add_argument("--watchdog-s", type=float, default=0.0, metavar="N",
+                        help="print every thread's traceback and exit after N seconds (0: no watchdog)")
     args = parser.parse_args(argv)
+    if args.watchdog_s < 0:
+        parser.error(f"--watchdog-s must be >= 0 (0: no watchdog), got {args.watchdog_s}")
     if args.op_census < 0:
         parser.error(f"--op-census must be >= 0 (0: no census), got {args.op_census}")
     for flag, given in (("--cuda-graph", args.cuda_graph), ("--graph-managers", args.graph_managers)):
@@ -167,28 +176,38 @@ def main(argv: list[str] | None = None) -> dict:
     except ValueError as error:
         parser.error(str(error))
 
+    if args.watchdog_s:
+        faulthandler.dump_traceback_later(args.watchdog_s, exit=True)
     with stdout_to_stderr():  # Warp and MuJoCo-Warp print to stdout; the JSON line must stand alone
         start = time.perf_counter()
+        phase = _phase_reporter(start)
+        phase("build")
         env = gymnasium.make(args.task, num_envs=args.num_envs, device=args.device, cfg_transform=set_physics)
         assert isinstance(env, ManagerBasedRlEnv)  # registered unwrapped (tac_loco.envs.register_task)
         build_s = time.perf_counter() - start
         torch.manual_seed(0)
         actions = 0.3 * torch.randn(args.num_envs, env.num_actions, device=env.device)
+        phase("eager env steps")
         _timed(lambda: env.step(actions), args.warmup, args.device)
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
+        phase("physics steps")
         physics_s = _timed(env.sim.step, args.steps, args.device)
+        phase("host syncs and op count")
         syncs = _host_syncs(lambda: env.step(actions), args.device)
         ops = _torch_ops_per_step(env, actions, attribute=args.op_census > 0)
         if args.compile_managers:
+            phase("compiled managers")
             compile_managers(env)
             compile_s = _timed(lambda: env.step(actions), args.warmup, args.device)
             compiled_s = _timed(lambda: env.step(actions), args.steps, args.device)
         if args.graph_managers:
+            phase("managers' graph")
             env.graph_managers = True
             _timed(lambda: env.step(actions), args.warmup, args.device)
             managers_graph_s = _timed(lambda: env.step(actions), args.steps, args.device)
             env.graph_managers = False  # the whole-step capture below records the managers itself
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
+            phase("whole-step graph")
             graphed = CapturedGraph(lambda: env.step(actions), args.device, env.graph_state_roots)
             _timed(graphed, args.warmup, args.device)
             graph_s = _timed(graphed, args.steps, args.device)
@@ -220,8 +239,19 @@ def main(argv: list[str] | None = None) -> dict:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)
         result["graph_restored_state"] = len(graphed.restored)
+    if args.watchdog_s:
+        faulthandler.cancel_dump_traceback_later()
     print(json.dumps(result))
     return result
+
+
+def _phase_reporter(start: float) -> Callable[[str], None]:
+    """``phase(name)`` prints ``env benchmark: <name> (<s> s)`` to stderr: where a run cut off by a timeout was."""
+
+    def phase(name: str) -> None:
+        print(f"env benchmark: {name} ({time.perf_counter() - start:.1f} s)", file=sys.stderr, flush=True)
+
+    return phase
 
 
 if __name__ == "__main__":

@@ -296,9 +296,13 @@ compiled() {  # env.compile_managers: the env step eager / compiled / compiled a
 }
 
 graphed_managers() {  # env.graph_managers: its tests, the env step three ways in one process, eager training with it
-  local env=(benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph)
+  # the watchdogs print where a hung step waits (its first GPU try, 2026-12-24, did not finish in 80 s); the CPU
+  # tests are left out: on a fresh machine they compile every CPU kernel first, minutes
+  local env=(benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph
+    --watchdog-s 200)
   local train=(benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0)
-  step managers_tests 420 python -m pytest -q tests/test_cuda_graph.py -k "managers or replayed_env_step"
+  step managers_tests 420 python -m pytest -q -o faulthandler_timeout=150 tests/test_cuda_graph.py -k \
+    "matches_the_eager_step"
   step managers_env_4096 300 python "${env[@]}" --task $TASK
   step managers_go2_env_4096 240 python "${env[@]}" --task TacLoco-Go2-Flat-v0
   step managers_base_train_4096 240 python "${train[@]}"

@@ -806,11 +806,13 @@ def test_gpu_suite_update_plan_times_the_old_solver_cap_beside_the_default_when_
 def test_gpu_suite_managers_plan_tests_then_times_the_env_step_three_ways_and_training_with_and_without(tmp_path):
     session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="managers")
     rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
-    env = "benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph --task"
+    env = ("benchmarks/env.py --num-envs 4096 --device cuda:0 --steps 200 --graph-managers --cuda-graph"
+           " --watchdog-s 200 --task")
     train = "benchmarks/train.py --num-envs 4096 --iterations 6 --warmup 2 --device cuda:0"
     assert list(rows) == ["managers_tests", "managers_env_4096", "managers_go2_env_4096", "managers_base_train_4096",
                           "managers_train_4096"]
-    assert rows["managers_tests"].endswith('test_cuda_graph.py -k managers or replayed_env_step')
+    tests = "-o faulthandler_timeout=150 tests/test_cuda_graph.py -k matches_the_eager_step"
+    assert rows["managers_tests"].endswith(tests)
     assert rows["managers_env_4096"] == f"{env} TacLoco-Go2-WX250s-Tactile-v0"
     assert rows["managers_go2_env_4096"] == f"{env} TacLoco-Go2-Flat-v0"
     assert rows["managers_base_train_4096"] == train and rows["managers_train_4096"] == f"{train} --graph-managers"
@@ -822,12 +824,22 @@ def test_gpu_suite_managers_plan_tests_then_times_the_env_step_three_ways_and_tr
         ("env", ["--device", "cpu", "--graph-managers"], "--graph-managers needs a CUDA --device, got 'cpu'"),
         ("env", ["--device", "cuda:0", "--graph-managers", "--warmup", "1"], "--graph-managers needs --warmup >= 2"),
         ("train", ["--device", "cpu", "--graph-managers", "--cuda-graph"], "--graph-managers and --cuda-graph exclude"),
+        ("env", ["--device", "cpu", "--watchdog-s", "-1"], "--watchdog-s must be >= 0"),
     ],
 )
 def test_a_benchmark_refuses_the_managers_graph_where_it_cannot_run(name, argv, message, capsys):
     with pytest.raises(SystemExit):
         load(name).main(argv)
     assert message in capsys.readouterr().err
+
+
+def test_env_benchmark_watchdog_prints_where_the_run_was_and_exits():
+    result = subprocess.run([sys.executable, str(BENCHMARKS / "env.py"), "--device", "cpu", "--num-envs", "2",
+                             "--steps", "100000", "--watchdog-s", "2"], capture_output=True, text=True, timeout=120,
+                            check=False)
+    assert result.returncode != 0 and result.stdout == ""
+    assert "env benchmark: build (0.0 s)" in result.stderr
+    assert "Timeout (0:00:02)!" in result.stderr and 'File "' in result.stderr
 
 
 def test_gpu_suite_update_plan_times_16384_envs_with_tf32_when_asked(tmp_path):
