@@ -1,6 +1,8 @@
 """Captured CUDA graphs (``tac_loco.utils.cuda_graph``): the state write-back and the refusals on any machine, the
 env step and the training rollout replayed on a GPU (skipped without one)."""
 
+from typing import ClassVar
+
 import pytest
 import torch
 import warp as wp
@@ -158,10 +160,51 @@ def test_the_managers_graph_refuses_a_cpu_device_before_the_scene_is_built():
 def test_the_managers_graph_refuses_to_run_inside_another_capture(monkeypatch):
     env = make_task_env(TASK, 2, "cpu", seed=0)
     env.graph_managers = True
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
     monkeypatch.setattr(torch.cuda, "is_current_stream_capturing", lambda: True)
     with pytest.raises(RuntimeError, match=r"env.graph_managers=true .* cannot run inside another capture .* "
                                            r"set one of the two false"):
         env.step(torch.zeros(2, env.num_actions))
+
+
+class EagerGraph:
+    """Stands in for ``CapturedGraph`` on the CPU: each call runs the function, so the env's use of the graph (when
+    it is made, called and dropped) is tested without CUDA."""
+
+    made: ClassVar[list["EagerGraph"]] = []
+
+    def __init__(self, fn, device, state_roots):
+        self.fn, self.calls = fn, 0
+        EagerGraph.made.append(self)
+
+    def __call__(self):
+        self.calls += 1
+        return self.fn()
+
+
+def test_the_managers_graph_is_made_after_one_eager_step_used_after_and_dropped_by_a_reset(monkeypatch):
+    monkeypatch.setattr("tac_loco.envs.manager_based_rl_env.CapturedGraph", EagerGraph)
+    monkeypatch.setattr(EagerGraph, "made", [])
+    eager, graphed = (make_task_env(TASK, 2, "cpu", seed=0) for _ in range(2))
+    graphed.graph_managers = True
+    actions = 0.3 * torch.randn(2, eager.num_actions, generator=torch.Generator().manual_seed(0))
+    torch.manual_seed(1)  # each env from the same generator state: their terms draw from the global one
+    eager_steps = [eager.step(actions) for _ in range(4)]
+    torch.manual_seed(1)
+    for step, eager_out in enumerate(eager_steps):
+        out = graphed.step(actions)
+        assert len(EagerGraph.made) == 1 and EagerGraph.made[0].calls == step
+        for group, value in eager_out[0].items():
+            assert torch.equal(out[0][group], value), (step, group)
+        assert torch.equal(out[1], eager_out[1]) and torch.equal(out[2], eager_out[2])
+    out[3]["log"].clear()
+    assert graphed.extras["log"], "a caller's edit of the returned extras must not reach the env's"
+    assert graphed.common_step_counter == int(graphed.step_count) == 4
+    graphed.reset()
+    assert graphed._managers_graph is None
+    graphed.step(actions)
+    graphed.step(actions)
+    assert len(EagerGraph.made) == 2 and EagerGraph.made[1].calls == 1
 
 
 def test_the_run_config_refuses_the_managers_graph_inside_a_captured_rollout():

@@ -189,7 +189,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """``_after_physics`` through the managers' graph: eager at the first step, captured at the second, replayed
         after. The outputs are the graph's tensors, overwritten by the next replay; the extras dicts are fresh copies,
         so a caller that edits them does not edit the next step's."""
-        if torch.cuda.is_current_stream_capturing():
+        if torch.cuda.is_available() and torch.cuda.is_current_stream_capturing():
             raise RuntimeError(
                 "env.graph_managers=true replays the managers as their own CUDA graph, which cannot run inside "
                 "another capture (train.cuda_graph=true captures the whole rollout, managers included): set one of "
