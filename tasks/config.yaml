@@ -49,6 +49,7 @@ eval:
   object: null            # null: the task's 30 mm cylinder; else cylinder, or unseen: sphere, strawberry, box, capsule
   disturbance_n: null     # extra random pushes on the object up to this many newtons (the paper's test: 5.6)
   gripper_offset: null    # added to the policy's gripper action, in [-2, 2] (+ opens): how much grip it needs
+  latent: history         # history (deployment), or privileged: a training checkpoint's privileged encoder (ROA's PPO phase)
 
 hydra:
   output_subdir: null

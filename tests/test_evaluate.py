@@ -303,6 +303,8 @@ def test_comparison_names_a_file_that_is_not_a_summary(tmp_path):
         ("eval.disturbance_n=-1", RunConfigError, r"eval\.disturbance_n=-1"),
         ("eval.gripper_offset=3", RunConfigError, r"eval\.gripper_offset=3 must be a number in \[-2, 2\]"),
         ("eval.gripper_offset=true", RunConfigError, r"eval\.gripper_offset=True must be a number"),
+        ("eval.latent=teacher", RunConfigError, r"eval\.latent='teacher' is not one of \['history', 'privileged'\]"),
+        ("eval.latent=privileged", RunConfigError, r"eval\.latent=privileged needs a training checkpoint as eval"),
     ],
 )
 def test_bad_keys_fail_in_seconds_naming_the_key(override, error, message):

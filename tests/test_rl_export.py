@@ -146,3 +146,31 @@ def test_an_exported_policy_says_when_its_env_runs_other_physics_than_it_learnt_
     load_inference_policy(paths["torchscript"], env)
     assert "was trained with other env settings: env.scene.physics.iterations: trained 10, here 7" in (
         capsys.readouterr().err)
+
+
+def test_a_training_checkpoint_acts_through_either_latent_and_an_export_through_the_history_only(tmp_path) -> None:
+    """``eval.latent=privileged`` evaluates the encoder that ROA's PPO phase acts with: the checkpoint's actor with
+    its privileged latent; an export, which holds the history path only, refuses it naming what it allows."""
+    from tac_loco.envs.registry import rl_cfg
+    from tac_loco.rl.runner import TacLocoRunner
+
+    task_id = TASK_IDS["tactile"]
+    env = make_env(gymnasium.spec(task_id).kwargs["env_cfg_factory"], num_envs=2, device="cpu")
+    runner = TacLocoRunner(env, rl_cfg(task_id)(env.cfg), log_dir=None, device="cpu",
+                           run_config={"task": {"id": task_id}})
+    checkpoint = tmp_path / "model_0.pt"
+    runner.save(str(checkpoint))
+    obs = env.get_observations()
+    with torch.no_grad():
+        history = load_inference_policy(checkpoint, env)(obs)
+        privileged = load_inference_policy(checkpoint, env, "privileged")(obs)
+        actor = runner.alg.get_policy()
+        actor.use_privileged_latent = True
+        expected = actor(obs)
+    torch.testing.assert_close(privileged, expected)
+    assert not torch.allclose(history, privileged)
+    paths = export_env_policy(runner, env, tmp_path / "exported")
+    with pytest.raises(ValueError, match="an exported policy holds the history encoder only; allowed for an export"):
+        load_inference_policy(paths["torchscript"], env, "privileged")
+    with pytest.raises(ValueError, match=r"latent='teacher' is not one of \['history', 'privileged'\]"):
+        load_inference_policy(checkpoint, env, "teacher")

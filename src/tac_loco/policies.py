@@ -40,8 +40,9 @@ def check_policy(key: str, name: object) -> str:
     return name
 
 
-def make_policy(key: str, name: str, env: ManagerBasedRlEnv) -> Policy:
-    """The ``obs -> actions`` callable of ``name`` (checked by ``check_policy``) for ``env``."""
+def make_policy(key: str, name: str, env: ManagerBasedRlEnv, latent: str = "history") -> Policy:
+    """The ``obs -> actions`` callable of ``name`` (checked by ``check_policy``) for ``env``; a checkpoint's actor
+    takes its environment latent from ``latent`` (``tac_loco.rl.checkpoint.LATENTS``)."""
     shape = (env.num_envs, env.num_actions)
     if name == "zero":
         return lambda obs: torch.zeros(shape, device=env.device)
@@ -50,6 +51,6 @@ def make_policy(key: str, name: str, env: ManagerBasedRlEnv) -> Policy:
     from tac_loco.rl.checkpoint import load_inference_policy
 
     try:
-        return load_inference_policy(Path(name), env)
+        return load_inference_policy(Path(name), env, latent)
     except Exception as error:  # any failure to read the file: say which key named it, keep the cause chained
         raise PolicyError(f"{key}={name!r} could not be loaded as a policy for this task: {error}") from error

@@ -29,7 +29,8 @@ from tac_loco.eval.rollout import (
 )
 from tac_loco.eval.scenario import CfgTransform, Scenario, chain
 from tac_loco.launch import make_task_env, resolve_device
-from tac_loco.policies import check_policy, make_policy
+from tac_loco.policies import BUILTIN_POLICIES, check_policy, make_policy
+from tac_loco.rl.checkpoint import LATENTS
 from tac_loco.run_checks import RunConfigError, check_positive_int, check_run_cfg
 from tac_loco.utils.atomic import atomic_write_text
 
@@ -50,6 +51,19 @@ def check_output_folder(key: str, path: object) -> Path | None:
     return folder
 
 
+def check_latent(latent: object, policy_name: str) -> str:
+    """``eval.latent`` as one of ``LATENTS``; the privileged one only for a checkpoint (a built-in policy has no
+    latent), else ``RunConfigError`` naming the key and the allowed values."""
+    if latent not in LATENTS:
+        raise RunConfigError(f"eval.latent={latent!r} is not one of {list(LATENTS)}")
+    if latent != "history" and policy_name in BUILTIN_POLICIES:
+        raise RunConfigError(
+            f"eval.latent={latent} needs a training checkpoint as eval.policy, got the built-in {policy_name!r}; "
+            "allowed for it: history"
+        )
+    return str(latent)
+
+
 def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict[str, Any]:
     """Run ``cfg.eval.episodes`` counted episodes of ``cfg.task`` and return the summary (also printed, and written
     to ``eval.out`` / ``eval.plot`` / ``eval.plots_dir`` when set). The env config is the task's with the ``env``
@@ -57,6 +71,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     after those (not recorded)."""
     check_run_cfg(cfg, "evaluate")
     policy_name = check_policy("eval.policy", cfg.eval.policy)
+    latent = check_latent(cfg.eval.latent, policy_name)
     scenario = Scenario.from_eval_cfg(cfg.eval)
     env_transform = env_cfg_transform(cfg)
     plots_dir = check_output_folder("eval.plots_dir", cfg.eval.plots_dir)
@@ -78,7 +93,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
     transform = chain(env_transform, scenario.transform(), cfg_transform)
     env = make_task_env(cfg.task.id, num_envs, device, seed=cfg.seed, cfg_transform=transform)
     monitor, object_pull = check_evaluable(env, cfg.task.id)
-    policy = scenario.wrap_policy(make_policy("eval.policy", policy_name, env), env)
+    policy = scenario.wrap_policy(make_policy("eval.policy", policy_name, env, latent), env)
     grasp, tracking, pull = GraspProbe(env, monitor), TrackingProbe(env), PullProbe(env, object_pull)
     slip, traces = SlipProbe(env, monitor), TraceProbe(env, traced)
     run_episodes(env, policy, episodes, [grasp, tracking, pull, slip, traces])
@@ -92,6 +107,7 @@ def evaluate(cfg: DictConfig, cfg_transform: CfgTransform | None = None) -> dict
         "task": cfg.task.name,
         "task_id": cfg.task.id,
         "policy": policy_name,
+        "latent": latent,
         "seed": cfg.seed,
         "device": device,
         "num_envs": env.num_envs,

@@ -26,11 +26,13 @@ DPI = 120
 
 
 def label(summary: dict[str, Any]) -> str:
-    """A short name of an evaluation: its task, plus the scenario when it is not the training one."""
+    """A short name of an evaluation: its task, plus the scenario when it is not the training one and the latent
+    when it is not the deployed (history) one."""
     scenario = summary.get("scenario") or {}
     extras = [f"object {scenario['object']}"] if scenario.get("object") else []
     extras += [f"pushes <= {scenario['disturbance_n']:g} N"] if scenario.get("disturbance_n") else []
     extras += [f"gripper offset {scenario['gripper_offset']:+g}"] if scenario.get("gripper_offset") is not None else []
+    extras += [f"{summary['latent']} latent"] if summary.get("latent", "history") != "history" else []
     return summary["task"] + (f" ({', '.join(extras)})" if extras else "")
 
 

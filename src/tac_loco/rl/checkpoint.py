@@ -81,13 +81,28 @@ def load_checkpoint(path: str | os.PathLike[str], key: str = "checkpoint", map_l
     return loaded
 
 
-def load_inference_policy(path: Path, env) -> Policy:
-    """A deterministic ``obs -> actions`` callable for ``env`` from ``path``."""
+LATENTS = ("history", "privileged")
+"""Where a TAC-LOCO actor's environment latent comes from when it acts: ``history``, the encoder of the last
+observations that a deployed policy runs (an export holds only this path); ``privileged``, the encoder of the
+privileged observations that the PPO phase of Regularized Online Adaptation acts with (a training checkpoint only).
+Evaluating a checkpoint both ways separates what the history encoder's imitation costs from what the policy does."""
+
+
+def load_inference_policy(path: Path, env, latent: str = "history") -> Policy:
+    """A deterministic ``obs -> actions`` callable for ``env`` from ``path``, its environment latent from ``latent``
+    (one of ``LATENTS``)."""
+    if latent not in LATENTS:
+        raise ValueError(f"latent={latent!r} is not one of {list(LATENTS)}")
     path = Path(path)
     try:
         scripted = torch.jit.load(str(path), map_location=env.device)
     except RuntimeError:
-        return _from_training_checkpoint(path, env)
+        return _from_training_checkpoint(path, env, latent)
+    if latent != "history":
+        raise ValueError(
+            f"the {latent} latent needs a training checkpoint (model_<it>.pt): an exported policy holds the history "
+            "encoder only; allowed for an export: history"
+        )
     return _from_exported(scripted, path, env)
 
 
@@ -143,8 +158,15 @@ def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str
     return task["id"]
 
 
-def _from_training_checkpoint(path: Path, env) -> Policy:
-    policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)
+def _from_training_checkpoint(path: Path, env, latent: str) -> Policy:
+    policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)  # the history path
+    if latent == "privileged":
+        if not hasattr(policy, "use_privileged_latent"):
+            raise ValueError(
+                f"the privileged latent needs an actor with a privileged encoder; {str(path)!r} holds a "
+                f"{type(policy).__name__}; allowed for it: history"
+            )
+        policy.use_privileged_latent = True
     return lambda obs: policy(obs)
 
 
