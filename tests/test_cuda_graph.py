@@ -21,6 +21,11 @@ REPLAY_TOLERANCE = 1e-2  # the replayed env step against the eager one after 30 
 needs_cuda = pytest.mark.skipif(not wp.is_cuda_available(), reason="needs a CUDA device")
 
 
+def managers_graph(cfg) -> None:
+    """The env config edit of ``env.graph_managers=true``."""
+    cfg.graph_managers = True
+
+
 def test_rebound_tensors_are_copied_back_into_the_captured_ones():
     holder = {"buffer": torch.zeros(3), "groups": TensorDict({"policy": torch.zeros(2, 1)}, batch_size=[2]),
               "history": [torch.zeros(2)], "kept": torch.ones(1)}
@@ -103,6 +108,14 @@ def test_an_env_step_rebinds_state_that_the_write_back_restores_into_the_old_ten
     assert env.get_observations()["policy"] is before["env.obs_buf.policy"].tensor
 
 
+def test_a_state_walk_does_not_enter_a_captured_graph():
+    """An env holds its managers' graph; the graph's outputs are the graph's, so neither a capture's write-back nor a
+    snapshot may treat them as the env's state."""
+    graph = object.__new__(CapturedGraph)
+    graph._outputs = (torch.zeros(2),)
+    assert state_leaves({"env": {"_managers_graph": graph, "kept": torch.ones(1)}}).keys() == {"env.kept"}
+
+
 def test_cuda_graphs_refuse_a_cpu_device():
     with pytest.raises(ValueError, match="CUDA graphs need a CUDA device, got device='cpu'"):
         CapturedGraph(lambda: None, "cpu", dict)
@@ -149,9 +162,6 @@ def test_replayed_env_step_matches_the_eager_step():
 
 
 def test_the_managers_graph_refuses_a_cpu_device_before_the_scene_is_built():
-    def managers_graph(cfg):
-        cfg.graph_managers = True
-
     with pytest.raises(TermCfgError, match=r"graph_managers=true .* needs a CUDA device .* got device 'cpu'; "
                                            r"allowed on this device: graph_managers=false"):
         make_task_env(TASK, 2, "cpu", seed=0, cfg_transform=managers_graph)
@@ -227,9 +237,6 @@ def test_a_snapshot_leaves_the_managers_graph_setting_out():
 def test_the_managers_graph_matches_the_eager_step_and_a_reset_drops_it():
     """The post-physics managers replayed as their own graph, the physics as its Warp graph in between, against an
     eager env built alike: the same drift bound as the whole-step replay above."""
-    def managers_graph(cfg):
-        cfg.graph_managers = True
-
     eager = make_task_env(TASK, 16, "cuda:0", seed=0)
     replayed = make_task_env(TASK, 16, "cuda:0", seed=0, cfg_transform=managers_graph)
     actions = 0.3 * torch.randn(16, eager.num_actions, device="cuda:0", generator=torch.Generator("cuda:0"))

@@ -23,9 +23,8 @@ MODEL_ARRAYS = (
     "joint_target_kd",
 )
 SKIPPED_KEYS: tuple[str, ...] = ("cfg", "sim", "env", "_env", "extras", "reset_buf", "reward_buf", "state_cache")
-SKIPPED_KEYS += ("_curriculum_log", "_reset_order", "host_checks", "graph_managers", "_managers_graph")
-"""Back-references, per-step outputs, derived caches (which the next step recomputes), the device policy and the
-managers' CUDA graph."""
+SKIPPED_KEYS += ("_curriculum_log", "_reset_order", "host_checks", "graph_managers")
+"""Back-references, per-step outputs, derived caches (which the next step recomputes) and the device policies."""
 MODEL_FLAGS = (
     newton.ModelFlags.SHAPE_PROPERTIES | newton.ModelFlags.BODY_INERTIAL_PROPERTIES
     | newton.ModelFlags.JOINT_DOF_PROPERTIES

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, MutableMapping
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 import torch
 from tensordict import TensorDict
@@ -32,9 +32,9 @@ from tensordict import TensorDict
 from tac_loco.utils.state_tree import walk_state
 
 T = TypeVar("T")
-STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer", "_managers_graph"})
+STATE_SKIPPED_KEYS = frozenset({"cfg", "sim", "env", "_env", "state_cache", "writer"})
 """Attributes ``state_leaves`` does not follow: back-references (walked from their own root), configs, caches that
-every step empties, the tensorboard writer, the env's own managers' graph (its outputs are the graph's, not state)."""
+every step empties, the tensorboard writer."""
 
 
 @dataclass(frozen=True)
@@ -118,6 +118,10 @@ class CapturedGraph(Generic[T]):
     eager warm-up ran on, since autograd's gradient-accumulation nodes keep the stream they were made on and a
     capture cannot wait on another stream (torch's "whole network capture" recipe).
     """
+
+    holds_state: ClassVar[bool] = False
+    """A state walk (``tac_loco.utils.state_tree``) does not enter a graph: its outputs are overwritten by each replay,
+    not state of their own (the env's managers' graph is an attribute of the env it replays)."""
 
     def __init__(
         self,

@@ -48,6 +48,8 @@ def walk_state(roots: Mapping[str, Any], skipped: Collection[str], scalars: bool
 
 
 def _is_stateful(obj: Any) -> bool:
-    """tac-loco objects that may hold run-time state; configs (``*Cfg``) are data, not state."""
+    """tac-loco objects that may hold run-time state; configs (``*Cfg``) are data, not state, and neither is a class
+    that says so with ``holds_state = False`` (a captured CUDA graph: its outputs belong to the graph)."""
     kind = type(obj)
-    return kind.__module__.startswith("tac_loco") and hasattr(obj, "__dict__") and not kind.__name__.endswith("Cfg")
+    return (kind.__module__.startswith("tac_loco") and hasattr(obj, "__dict__") and not kind.__name__.endswith("Cfg")
+            and getattr(kind, "holds_state", True))
