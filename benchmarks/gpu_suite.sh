@@ -32,6 +32,10 @@
 # trained before the cap became 7, so its row is measured in the physics it learnt in. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # A task that a repro earlier in the plan trained but did not finish is not evaluated (EVAL_UNFINISHED=1 evaluates it).
+# PLAN=latent: one training checkpoint of TASKS's one task (LATENT_POLICY, a model_<it>.pt in the tree, e.g. brought
+# back with `git show`) evaluated through each LATENTS encoder (default "history privileged": the deployment path
+# and its teacher, the privileged encoder; EPISODES rollouts, EVAL_PHYSICS as PLAN=eval's), so the pair tells what
+# the history encoder costs; eval.tar brings back eval_<task>_latent_<latent>/.
 # PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
 # SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
 # mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
@@ -109,11 +113,13 @@ TASKS=${TASKS:-tac_loco}
 GENERALISE=${GENERALISE:-tac_loco tac_loco_proprio}
 EVAL_PHYSICS=${EVAL_PHYSICS:-}  # PLAN=eval: PhysicsCfg FIELD=VALUE words every evaluation runs under
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
+LATENT_POLICY=${LATENT_POLICY:-}  # PLAN=latent's checkpoint, a path in the tree
+LATENTS=${LATENTS:-history privileged}  # PLAN=latent's encoders, in order
 RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
-export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES
+export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES LATENT_POLICY LATENTS
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -447,6 +453,18 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
   done
 }
 
+latent_pair() {  # LATENT_POLICY through each LATENTS encoder, the task's training object, the paper's protocol
+  local task=$TASKS latent name
+  echo "$(date +%T) $task: evaluating $LATENT_POLICY through the $LATENTS latents" >> "$S/progress.txt"
+  for latent in $LATENTS; do
+    name="eval_${task}_latent_$latent"
+    mkdir -p "$S/eval/$name"
+    step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$LATENT_POLICY" \
+      eval.latent="$latent" eval.episodes="$EPISODES" eval.out="$S/eval/$name/summary.json" \
+      eval.plots_dir="$S/eval/$name" $(physics_overrides)
+  done
+}
+
 physics_overrides() {  # EVAL_PHYSICS's FIELD=VALUE words as the evaluation's env.scene.physics overrides
   local assignment
   for assignment in $EVAL_PHYSICS; do echo "env.scene.physics.$assignment"; done
@@ -585,7 +603,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
   return 0
 }
 
-PLANS="plan bench graph graphtests profile update compile managers repro eval soak share sweep solver scaling"
+PLANS="plan bench graph graphtests profile update compile managers repro eval latent soak share sweep solver scaling"
 
 check_plans() {  # every word of PLAN names a plan, or the start fails at once naming the bad one
   local name
@@ -598,7 +616,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
   done
   check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384 tf32_16384 cap10" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
-    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && check_scaling && graph_override > /dev/null && update_override > /dev/null
+    && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && check_scaling && check_latent && graph_override > /dev/null && update_override > /dev/null
 }
 
 check_profile_envs() {  # PROFILE_ENVS is an env count
@@ -645,6 +663,19 @@ check_scaling() {  # the rank and env counts of PLAN=scaling and of a repro on s
     && { [ -z "$REPRO_ENVS" ] || check_count REPRO_ENVS "$REPRO_ENVS" "env count"; }
 }
 
+check_latent() {  # PLAN=latent: its encoders known, its checkpoint in the tree, one task to build it in
+  case " ${PLAN:-plan} " in *" latent "*) ;; *) return 0 ;; esac
+  check_words LATENTS "$LATENTS" "history privileged" || return 2
+  if [ -z "$LATENT_POLICY" ] || [ ! -f "$LATENT_POLICY" ]; then
+    echo "LATENT_POLICY='$LATENT_POLICY': no such checkpoint in the tree; PLAN=latent needs a training checkpoint," \
+      "e.g. LATENT_POLICY=latent_model_2599.pt after git show <commit>:runs/tac_loco/<run>/model_2599.pt > it" >&2
+    return 2
+  fi
+  [ "$(wc -w <<< "$TASKS")" = 1 ] && return 0
+  echo "TASKS='$TASKS': PLAN=latent evaluates one checkpoint, so one task; allowed: one task name, e.g. TASKS=tac_loco" >&2
+  return 2
+}
+
 check_eval_physics() {  # each EVAL_PHYSICS word is FIELD=VALUE (evaluate.py names a field PhysicsCfg lacks)
   local assignment
   for assignment in $EVAL_PHYSICS; do
@@ -680,6 +711,7 @@ run_plans() {  # PLAN's plans in order (plan = bench, then the soak and short ru
       managers) graphed_managers ;;
       repro) repro ;;
       eval) evaluations ;;
+      latent) latent_pair ;;
       soak) soak ;;
       share) share ;;
       sweep) sweep ;;

@@ -415,7 +415,8 @@ def _refused_start(tmp_path: Path, **settings: str) -> subprocess.CompletedProce
 def test_gpu_suite_refuses_an_unknown_plan_before_starting_anything(tmp_path, plan, bad):
     result = _refused_start(tmp_path, PLAN=plan)
     assert f"unknown plan {bad}" in result.stderr
-    allowed = "plan bench graph graphtests profile update compile managers repro eval soak share sweep solver scaling"
+    allowed = ("plan bench graph graphtests profile update compile managers repro eval latent soak share sweep solver "
+               "scaling")
     assert f"allowed: {allowed}" in result.stderr
 
 
@@ -440,6 +441,32 @@ def test_gpu_suite_refuses_an_unknown_plan_option_before_starting_anything(tmp_p
 def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path, option: str):
     result = _refused_start(tmp_path, PLAN="sweep", SWEEP=f"default {option}")
     assert f"SWEEP: bad option '{option}'; allowed: default, physics:" in result.stderr
+
+
+@pytest.mark.parametrize(("settings", "message"), [
+    ({"LATENT_POLICY": "no_such_model.pt"}, "LATENT_POLICY='no_such_model.pt': no such checkpoint in the tree"),
+    ({"LATENT_POLICY": ""}, "LATENT_POLICY='': no such checkpoint in the tree"),
+    ({"LATENT_POLICY": "README.md", "LATENTS": "history teacher"},
+     "LATENTS: unknown word 'teacher'; allowed: history privileged"),
+    ({"LATENT_POLICY": "README.md", "TASKS": "tac_loco tac_loco_proprio"},
+     "TASKS='tac_loco tac_loco_proprio': PLAN=latent evaluates one checkpoint, so one task"),
+])
+def test_gpu_suite_refuses_a_bad_latent_plan_before_starting_anything(tmp_path, settings: dict, message: str):
+    result = _refused_start(tmp_path, PLAN="latent", **settings)
+    assert message in result.stderr
+
+
+def test_gpu_suite_latent_plan_evaluates_one_checkpoint_through_each_encoder(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="latent", TASKS="tac_loco",
+                                    LATENT_POLICY="model_7.pt", EPISODES="16", EVAL_PHYSICS="iterations=10")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    assert list(rows) == ["eval_tac_loco_latent_history", "eval_tac_loco_latent_privileged"]
+    for latent in ("history", "privileged"):
+        out = session / "eval" / f"eval_tac_loco_latent_{latent}"
+        assert rows[f"eval_tac_loco_latent_{latent}"] == (
+            f"evaluate.py task=tac_loco eval.policy=model_7.pt eval.latent={latent} eval.episodes=16 "
+            f"eval.out={out}/summary.json eval.plots_dir={out} env.scene.physics.iterations=10")
+        assert out.is_dir()
 
 
 def test_gpu_suite_refuses_a_bad_profile_env_count_before_starting_anything(tmp_path):

@@ -148,6 +148,31 @@ def test_an_exported_policy_says_when_its_env_runs_other_physics_than_it_learnt_
         capsys.readouterr().err)
 
 
+def test_loading_a_policy_leaves_the_episodes_of_a_seed_as_they_were(tmp_path) -> None:
+    """evaluate.py loads its policy after the env is built and seeded: building a checkpoint's networks must not
+    draw from the generator the env's resets sample from, or a checkpoint and its export would meet other episodes."""
+    from tac_loco.envs.registry import rl_cfg
+    from tac_loco.policies import make_policy
+    from tac_loco.rl.runner import TacLocoRunner
+
+    task_id = TASK_IDS["tactile"]
+    env = make_env(gymnasium.spec(task_id).kwargs["env_cfg_factory"], num_envs=1, device="cpu")
+    runner = TacLocoRunner(env, rl_cfg(task_id)(env.cfg), log_dir=None, device="cpu",
+                           run_config={"task": {"id": task_id}})
+    checkpoint = tmp_path / "model_0.pt"
+    runner.save(str(checkpoint))
+    exported = export_env_policy(runner, env, tmp_path / "exported")["torchscript"]
+    torch.manual_seed(3)
+    for name in (checkpoint, exported):
+        before = torch.get_rng_state()
+        make_policy("eval.policy", str(name), env)
+        assert torch.equal(torch.get_rng_state(), before), name.name
+    obs = env.get_observations()
+    with torch.no_grad():
+        torch.testing.assert_close(make_policy("eval.policy", str(checkpoint), env)(obs),
+                                   make_policy("eval.policy", str(exported), env)(obs))
+
+
 def test_a_training_checkpoint_acts_through_either_latent_and_an_export_through_the_history_only(tmp_path) -> None:
     """``eval.latent=privileged`` evaluates the encoder that ROA's PPO phase acts with: the checkpoint's actor with
     its privileged latent; an export, which holds the history path only, refuses it naming what it allows."""
