@@ -148,19 +148,26 @@ def test_an_exported_policy_says_when_its_env_runs_other_physics_than_it_learnt_
         capsys.readouterr().err)
 
 
-def test_loading_a_policy_leaves_the_episodes_of_a_seed_as_they_were(tmp_path) -> None:
-    """evaluate.py loads its policy after the env is built and seeded: building a checkpoint's networks must not
-    draw from the generator the env's resets sample from, or a checkpoint and its export would meet other episodes."""
+def _saved_fresh_runner(tmp_path, num_envs: int):
+    """A tactile-task env, an untrained runner on it and that runner's checkpoint ``tmp_path / "model_0.pt"``."""
     from tac_loco.envs.registry import rl_cfg
-    from tac_loco.policies import make_policy
     from tac_loco.rl.runner import TacLocoRunner
 
     task_id = TASK_IDS["tactile"]
-    env = make_env(gymnasium.spec(task_id).kwargs["env_cfg_factory"], num_envs=1, device="cpu")
+    env = make_env(gymnasium.spec(task_id).kwargs["env_cfg_factory"], num_envs=num_envs, device="cpu")
     runner = TacLocoRunner(env, rl_cfg(task_id)(env.cfg), log_dir=None, device="cpu",
                            run_config={"task": {"id": task_id}})
     checkpoint = tmp_path / "model_0.pt"
     runner.save(str(checkpoint))
+    return env, runner, checkpoint
+
+
+def test_loading_a_policy_leaves_the_episodes_of_a_seed_as_they_were(tmp_path) -> None:
+    """evaluate.py loads its policy after the env is built and seeded: building a checkpoint's networks must not
+    draw from the generator the env's resets sample from, or a checkpoint and its export would meet other episodes."""
+    from tac_loco.policies import make_policy
+
+    env, runner, checkpoint = _saved_fresh_runner(tmp_path, num_envs=1)
     exported = export_env_policy(runner, env, tmp_path / "exported")["torchscript"]
     torch.manual_seed(3)
     for name in (checkpoint, exported):
@@ -176,15 +183,7 @@ def test_loading_a_policy_leaves_the_episodes_of_a_seed_as_they_were(tmp_path) -
 def test_a_training_checkpoint_acts_through_either_latent_and_an_export_through_the_history_only(tmp_path) -> None:
     """``eval.latent=privileged`` evaluates the encoder that ROA's PPO phase acts with: the checkpoint's actor with
     its privileged latent; an export, which holds the history path only, refuses it naming what it allows."""
-    from tac_loco.envs.registry import rl_cfg
-    from tac_loco.rl.runner import TacLocoRunner
-
-    task_id = TASK_IDS["tactile"]
-    env = make_env(gymnasium.spec(task_id).kwargs["env_cfg_factory"], num_envs=2, device="cpu")
-    runner = TacLocoRunner(env, rl_cfg(task_id)(env.cfg), log_dir=None, device="cpu",
-                           run_config={"task": {"id": task_id}})
-    checkpoint = tmp_path / "model_0.pt"
-    runner.save(str(checkpoint))
+    env, runner, checkpoint = _saved_fresh_runner(tmp_path, num_envs=2)
     obs = env.get_observations()
     with torch.no_grad():
         history = load_inference_policy(checkpoint, env)(obs)

@@ -45,8 +45,8 @@ def make_policy(key: str, name: str, env: ManagerBasedRlEnv, latent: str = "hist
     takes its environment latent from ``latent`` (``tac_loco.rl.checkpoint.LATENTS``).
 
     Loading draws nothing from the global generators the env samples its episodes from (building a checkpoint's
-    networks initialises their weights before the saved ones replace them), so one seed gives the same episodes
-    whatever the policy's format: a checkpoint, its export and another run's policy are compared on paired rollouts.
+    networks initialises their weights before the saved ones replace them), so under one seed every policy starts
+    from the same draws and a checkpoint meets exactly the episodes of its export.
     """
     shape = (env.num_envs, env.num_actions)
     if name == "zero":
