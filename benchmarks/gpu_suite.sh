@@ -32,10 +32,11 @@
 # trained before the cap became 7, so its row is measured in the physics it learnt in. PLAN may list
 # several, run in order in one background process (PLAN="bench repro"); an unknown name fails the start at once.
 # A task that a repro earlier in the plan trained but did not finish is not evaluated (EVAL_UNFINISHED=1 evaluates it).
-# PLAN=latent: one training checkpoint of TASKS's one task (LATENT_POLICY, a model_<it>.pt in the tree, e.g. brought
-# back with `git show`) evaluated through each LATENTS encoder (default "history privileged": the deployment path
-# and its teacher, the privileged encoder; EPISODES rollouts, EVAL_PHYSICS as PLAN=eval's), so the pair tells what
-# the history encoder costs; eval.tar brings back eval_<task>_latent_<latent>/.
+# PLAN=latent: one training checkpoint (LATENT_POLICY, a model_<it>.pt in the tree, e.g. brought back with `git show`)
+# of LATENT_TASK (default tac_loco; not TASKS, so that a repro of other tasks can share the plan) evaluated through
+# each LATENTS encoder (default "history privileged": the deployment path and its teacher, the privileged encoder;
+# EPISODES rollouts, EVAL_PHYSICS as PLAN=eval's), so the pair tells what the history encoder costs; eval.tar brings
+# back eval_<task>_latent_<latent>/.
 # PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
 # SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
 # mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
@@ -115,11 +116,12 @@ EVAL_PHYSICS=${EVAL_PHYSICS:-}  # PLAN=eval: PhysicsCfg FIELD=VALUE words every 
 EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' SCENARIOS (the base done earlier)
 LATENT_POLICY=${LATENT_POLICY:-}  # PLAN=latent's checkpoint, a path in the tree
 LATENTS=${LATENTS:-history privileged}  # PLAN=latent's encoders, in order
+LATENT_TASK=${LATENT_TASK:-tac_loco}  # PLAN=latent's task
 RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
-export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES LATENT_POLICY LATENTS
+export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES LATENT_POLICY LATENTS LATENT_TASK
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -454,7 +456,7 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
 }
 
 latent_pair() {  # LATENT_POLICY through each LATENTS encoder, the task's training object, the paper's protocol
-  local task=$TASKS latent name
+  local task=$LATENT_TASK latent name
   echo "$(date +%T) $task: evaluating $LATENT_POLICY through the $LATENTS latents" >> "$S/progress.txt"
   for latent in $LATENTS; do
     name="eval_${task}_latent_$latent"
@@ -671,8 +673,9 @@ check_latent() {  # PLAN=latent: its encoders known, its checkpoint in the tree,
       "e.g. LATENT_POLICY=latent_model_2599.pt after git show <commit>:runs/tac_loco/<run>/model_2599.pt > it" >&2
     return 2
   fi
-  [ "$(wc -w <<< "$TASKS")" = 1 ] && return 0
-  echo "TASKS='$TASKS': PLAN=latent evaluates one checkpoint, so one task; allowed: one task name, e.g. TASKS=tac_loco" >&2
+  [ "$(wc -w <<< "$LATENT_TASK")" = 1 ] && return 0
+  echo "LATENT_TASK='$LATENT_TASK': PLAN=latent evaluates one checkpoint, so one task; allowed: one task name," \
+    "e.g. LATENT_TASK=tac_loco" >&2
   return 2
 }
 

@@ -448,8 +448,8 @@ def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path,
     ({"LATENT_POLICY": ""}, "LATENT_POLICY='': no such checkpoint in the tree"),
     ({"LATENT_POLICY": "README.md", "LATENTS": "history teacher"},
      "LATENTS: unknown word 'teacher'; allowed: history privileged"),
-    ({"LATENT_POLICY": "README.md", "TASKS": "tac_loco tac_loco_proprio"},
-     "TASKS='tac_loco tac_loco_proprio': PLAN=latent evaluates one checkpoint, so one task"),
+    ({"LATENT_POLICY": "README.md", "LATENT_TASK": "tac_loco tac_loco_proprio"},
+     "LATENT_TASK='tac_loco tac_loco_proprio': PLAN=latent evaluates one checkpoint, so one task"),
 ])
 def test_gpu_suite_refuses_a_bad_latent_plan_before_starting_anything(tmp_path, settings: dict, message: str):
     result = _refused_start(tmp_path, PLAN="latent", **settings)
@@ -457,7 +457,7 @@ def test_gpu_suite_refuses_a_bad_latent_plan_before_starting_anything(tmp_path, 
 
 
 def test_gpu_suite_latent_plan_evaluates_one_checkpoint_through_each_encoder(tmp_path):
-    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="latent", TASKS="tac_loco",
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="latent", TASKS="tac_loco_proprio",
                                     LATENT_POLICY="model_7.pt", EPISODES="16", EVAL_PHYSICS="iterations=10")
     rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
     assert list(rows) == ["eval_tac_loco_latent_history", "eval_tac_loco_latent_privileged"]
