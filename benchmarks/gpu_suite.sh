@@ -191,10 +191,8 @@ solver_sweep() {  # per SOLVER_SWEEP option: the solver's iteration counts under
     step "solver_env_$tag" 200 python benchmarks/env.py --task $TASK --num-envs 4096 --device cuda:0 --steps 200 \
       --cuda-graph $flag
     [ "$option" = default ] && continue
-    mkdir -p "$S/eval/solver_$tag"
-    step "solver_eval_$tag" $(limit "$EVAL_MIN" 60) python evaluate.py task=tac_loco \
-      eval.policy=policies/tac_loco/policy.pt eval.episodes="$EPISODES" eval.out="$S/eval/solver_$tag/summary.json" \
-      eval.plots_dir="$S/eval/solver_$tag" "env.scene.physics.${option#physics:}"
+    evaluation "solver_eval_$tag" "solver_$tag" tac_loco policies/tac_loco/policy.pt \
+      "env.scene.physics.${option#physics:}"
   done
 }
 
@@ -447,10 +445,7 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
     scenarios="$([ "$EVAL_BASE" = 1 ] && echo base) $(case " $GENERALISE " in *" $task "*) echo "$SCENARIOS" ;; esac)"
     for scenario in $scenarios; do
       name="eval_${task}_$scenario"
-      mkdir -p "$S/eval/$name"
-      step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
-        eval.episodes="$EPISODES" eval.out="$S/eval/$name/summary.json" eval.plots_dir="$S/eval/$name" \
-        $(scenario_overrides "$scenario") $(physics_overrides)
+      evaluation "$name" "$name" "$task" "$policy" $(scenario_overrides "$scenario") $(physics_overrides)
     done
   done
 }
@@ -460,11 +455,16 @@ latent_pair() {  # LATENT_POLICY through each LATENTS encoder, the task's traini
   echo "$(date +%T) $task: evaluating $LATENT_POLICY through the $LATENTS latents" >> "$S/progress.txt"
   for latent in $LATENTS; do
     name="eval_${task}_latent_$latent"
-    mkdir -p "$S/eval/$name"
-    step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$LATENT_POLICY" \
-      eval.latent="$latent" eval.episodes="$EPISODES" eval.out="$S/eval/$name/summary.json" \
-      eval.plots_dir="$S/eval/$name" $(physics_overrides)
+    evaluation "$name" "$name" "$task" "$LATENT_POLICY" eval.latent="$latent" $(physics_overrides)
   done
+}
+
+evaluation() {  # evaluation STEP FOLDER TASK POLICY [OVERRIDE...]: EPISODES rollouts, summary and plots in $S/eval/FOLDER
+  local name=$1 folder=$S/eval/$2 task=$3 policy=$4
+  shift 4
+  mkdir -p "$folder"
+  step "$name" $(limit "$EVAL_MIN" 60) python evaluate.py task="$task" eval.policy="$policy" \
+    eval.episodes="$EPISODES" eval.out="$folder/summary.json" eval.plots_dir="$folder" "$@"
 }
 
 physics_overrides() {  # EVAL_PHYSICS's FIELD=VALUE words as the evaluation's env.scene.physics overrides

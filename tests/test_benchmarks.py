@@ -464,8 +464,8 @@ def test_gpu_suite_latent_plan_evaluates_one_checkpoint_through_each_encoder(tmp
     for latent in ("history", "privileged"):
         out = session / "eval" / f"eval_tac_loco_latent_{latent}"
         assert rows[f"eval_tac_loco_latent_{latent}"] == (
-            f"evaluate.py task=tac_loco eval.policy=model_7.pt eval.latent={latent} eval.episodes=16 "
-            f"eval.out={out}/summary.json eval.plots_dir={out} env.scene.physics.iterations=10")
+            f"evaluate.py task=tac_loco eval.policy=model_7.pt eval.episodes=16 eval.out={out}/summary.json "
+            f"eval.plots_dir={out} eval.latent={latent} env.scene.physics.iterations=10")
         assert out.is_dir()
 
 

@@ -42,12 +42,8 @@ def check_policy(key: str, name: object) -> str:
 
 def make_policy(key: str, name: str, env: ManagerBasedRlEnv, latent: str = "history") -> Policy:
     """The ``obs -> actions`` callable of ``name`` (checked by ``check_policy``) for ``env``; a checkpoint's actor
-    takes its environment latent from ``latent`` (``tac_loco.rl.checkpoint.LATENTS``).
-
-    Loading draws nothing from the global generators the env samples its episodes from (building a checkpoint's
-    networks initialises their weights before the saved ones replace them), so under one seed every policy starts
-    from the same draws and a checkpoint meets exactly the episodes of its export.
-    """
+    takes its environment latent from ``latent`` (``tac_loco.rl.checkpoint.LATENTS``); loading leaves the env's
+    random draws as they were (``load_inference_policy``)."""
     shape = (env.num_envs, env.num_actions)
     if name == "zero":
         return lambda obs: torch.zeros(shape, device=env.device)
@@ -55,9 +51,7 @@ def make_policy(key: str, name: str, env: ManagerBasedRlEnv, latent: str = "hist
         return lambda obs: torch.rand(shape, device=env.device) * 2.0 - 1.0
     from tac_loco.rl.checkpoint import load_inference_policy
 
-    device = torch.device(env.device)
     try:
-        with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
-            return load_inference_policy(Path(name), env, latent)
+        return load_inference_policy(Path(name), env, latent)
     except Exception as error:  # any failure to read the file: say which key named it, keep the cause chained
         raise PolicyError(f"{key}={name!r} could not be loaded as a policy for this task: {error}") from error

@@ -90,7 +90,12 @@ Evaluating a checkpoint both ways separates what the history encoder's imitation
 
 def load_inference_policy(path: Path, env, latent: str = "history") -> Policy:
     """A deterministic ``obs -> actions`` callable for ``env`` from ``path``, its environment latent from ``latent``
-    (one of ``LATENTS``)."""
+    (one of ``LATENTS``).
+
+    Loading draws nothing from the global generators the env samples its episodes from (building a checkpoint's
+    networks initialises their weights before the saved ones replace them), so under one seed every policy starts
+    from the same draws and a checkpoint meets exactly the episodes of its export.
+    """
     if latent not in LATENTS:
         raise ValueError(f"latent={latent!r} is not one of {list(LATENTS)}")
     path = Path(path)
@@ -159,7 +164,9 @@ def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str
 
 
 def _from_training_checkpoint(path: Path, env, latent: str) -> Policy:
-    policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)  # the history path
+    device = torch.device(env.device)
+    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):  # the weight init's draws
+        policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)  # the history path
     if latent == "privileged":
         if not hasattr(policy, "use_privileged_latent"):
             raise ValueError(
