@@ -201,15 +201,20 @@ def _merge_saved(into: dict, saved: dict, path: str) -> list[str]:
 
 
 def _run_dir(cfg: DictConfig, variant: str, resume: Path | None, checkpoint: dict | None) -> Path:
-    """A new run's folder; a resumed run continues in its checkpoint's folder when that checkpoint is the folder's
-    latest, else in a new sibling ``<run>_resumed_<it>`` (so no later checkpoint of the old run is overwritten)."""
+    """A new run's folder, ``<log_dir>/<variant>/<run_name or time stamp>``. A resumed run goes on in the folder
+    ``train.run_name`` names when one is given (a continuation under its own name), else in its checkpoint's folder;
+    when that folder already holds a later checkpoint, in a new sibling ``<run>_resumed_<it>`` instead, so that no
+    later checkpoint of another history is overwritten."""
+    named = Path(cfg.train.log_dir) / variant / cfg.train.run_name if cfg.train.run_name else None
     if resume is None or checkpoint is None:
-        return Path(cfg.train.log_dir) / variant / (cfg.train.run_name or time.strftime("%Y%m%d-%H%M%S"))
+        return named or Path(cfg.train.log_dir) / variant / time.strftime("%Y%m%d-%H%M%S")
+    folder = named or resume.parent
     iteration = int(checkpoint["iter"])
-    saved = [int(match[1]) for path in resume.parent.iterdir() if (match := CHECKPOINT_NAME.match(path.name))]
+    existing = folder.iterdir() if folder.is_dir() else ()
+    saved = [int(match[1]) for path in existing if (match := CHECKPOINT_NAME.match(path.name))]
     if max(saved, default=iteration) <= iteration:
-        return resume.parent
-    base = resume.parent.with_name(f"{resume.parent.name}_resumed_{iteration}")
+        return folder
+    base = folder.with_name(f"{folder.name}_resumed_{iteration}")
     candidate, copy = base, 1
     while candidate.exists():
         copy += 1

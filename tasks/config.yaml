@@ -30,7 +30,7 @@ train:
   fresh_envs: false       # resume from a checkpoint without env state (an interval one): envs start new episodes
   max_minutes: null       # wall-clock budget: stop after the iteration that passes it, writing the last checkpoint
   log_dir: logs           # runs go to <log_dir>/<task name>/<run_name or time stamp>
-  run_name: ""
+  run_name: ""            # on a resume: go on in this run instead of the checkpoint's folder
   save_interval: 500
   logger: tensorboard
   export: ${oc.select:task.export,true}  # write policy.pt / .onnx / .json next to the last checkpoint (a task file may say no)

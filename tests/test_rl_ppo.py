@@ -144,6 +144,31 @@ def test_beta_and_roa_coefficient_schedules() -> None:
     assert adapting == [True, False, False, True, False]
 
 
+def test_an_adaptation_interval_of_one_trains_the_history_encoder_alone() -> None:
+    """``adaptation_interval=1`` (the student's encoder-only continuation): every update is an adaptation step, so
+    the history encoder moves towards the privileged latent while the policy, its other encoders and the critic keep
+    their weights (the running normalisers still update, as in any rollout)."""
+    torch.manual_seed(3)
+    runner = OnPolicyRunner(
+        FakeTwoGroupEnv(num_envs=8), small_cfg(adaptation_interval=1, num_steps_per_env=8), None, "cpu"
+    )
+    networks = {"actor": runner.alg._raw_actor, "critic": runner.alg.critic}
+
+    def weights() -> dict[str, torch.Tensor]:
+        return {
+            f"{net}.{name}": value.clone()
+            for net, module in networks.items()
+            for name, value in module.state_dict().items()
+        }
+
+    before = weights()
+    runner.learn(3)
+    after = weights()
+    changed = {name for name in before if not torch.equal(before[name], after[name]) and "normalizer" not in name}
+    assert changed and all(name.startswith("actor.history_encoder.") for name in changed), sorted(changed)
+    assert runner.alg.num_updates == 3
+
+
 def test_value_heads_learn_their_own_returns() -> None:
     """r_loco = a and r_manip = b per env (a, b in the privileged obs): V_loco -> 2a and V_manip -> 2b at gamma 0.5.
 

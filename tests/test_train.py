@@ -90,6 +90,17 @@ def test_interval_checkpoints_need_fresh_envs_to_resume_and_continue_in_a_new_ru
     assert f"resumed_from: {interval}" in (continued.parent / "config.yaml").read_text()
 
 
+def test_a_resume_under_a_run_name_goes_on_in_that_run_and_leaves_the_checkpoints_folder_alone(tmp_path):
+    last = train.train(config("train.max_iterations=1", f"train.log_dir={tmp_path}", "train.export=false"))
+    before = sorted(path.name for path in last.parent.iterdir())
+    overrides = (f"train.resume={last}", f"train.log_dir={tmp_path}", "train.run_name=continued", "train.export=false")
+    continued = train.train(config("train.max_iterations=1", *overrides))
+    assert continued == tmp_path / last.parent.parent.name / "continued" / "model_1.pt"
+    assert sorted(path.name for path in last.parent.iterdir()) == before
+    again = train.train(config("train.max_iterations=1", *overrides))  # the named run now holds a later checkpoint
+    assert again == continued.parent.with_name("continued_resumed_0") / "model_1.pt"
+
+
 def test_ctrl_c_stops_with_a_checkpoint_that_resumes_in_place(tmp_path):
     """SIGINT mid-run: the iteration in progress finishes, the final checkpoint (env state included) is written, the
     resume command is printed and the exit status is 130; that command's checkpoint continues the run in place."""
