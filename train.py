@@ -208,7 +208,7 @@ def _run_dir(cfg: DictConfig, variant: str, resume: Path | None, checkpoint: dic
     named = Path(cfg.train.log_dir) / variant / cfg.train.run_name if cfg.train.run_name else None
     if resume is None or checkpoint is None:
         return named or Path(cfg.train.log_dir) / variant / time.strftime("%Y%m%d-%H%M%S")
-    folder = named or resume.parent
+    folder = named if named is not None and named.resolve() != resume.parent.resolve() else resume.parent
     iteration = int(checkpoint["iter"])
     existing = folder.iterdir() if folder.is_dir() else ()
     saved = [int(match[1]) for path in existing if (match := CHECKPOINT_NAME.match(path.name))]

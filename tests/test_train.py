@@ -1,6 +1,7 @@
 """train.py on CPU: a short run writes checkpoints and an exported policy; resuming continues bit for bit."""
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -99,6 +100,13 @@ def test_a_resume_under_a_run_name_goes_on_in_that_run_and_leaves_the_checkpoint
     assert sorted(path.name for path in last.parent.iterdir()) == before
     again = train.train(config("train.max_iterations=1", *overrides))  # the named run now holds a later checkpoint
     assert again == continued.parent.with_name("continued_resumed_0") / "model_1.pt"
+    # the same folder spelt relative to the working directory: the run goes on in place, its config.yaml untouched
+    config_before = (continued.parent / "config.yaml").read_text()
+    relative = os.path.relpath(tmp_path)
+    in_place = train.train(config("train.max_iterations=1", f"train.resume={continued}", f"train.log_dir={relative}",
+                                  "train.run_name=continued", "train.export=false"))
+    assert in_place.resolve() == continued.parent.resolve() / "model_2.pt"
+    assert (continued.parent / "config.yaml").read_text() == config_before
 
 
 def test_ctrl_c_stops_with_a_checkpoint_that_resumes_in_place(tmp_path):
