@@ -28,8 +28,22 @@ def test_a_term_whose_held_out_rows_are_constant_has_no_r2() -> None:
     features = torch.randn(100, 3)
     target = torch.cat([torch.randn(50, 1), torch.ones(50, 1)])
     fit_rows = torch.arange(100) < 50
-    assert math.isnan(latent_probe.term_r2(features, target, fit_rows))
-    assert math.isnan(latent_probe.held_out_r2(features, target, fit_rows)[0])
+    column_r2 = latent_probe.held_out_r2(features, target, fit_rows)
+    assert math.isnan(column_r2[0])
+    assert math.isnan(latent_probe.term_r2(column_r2, latent_probe.held_out_sst(target, fit_rows), slice(0, 1)))
+
+
+def test_a_terms_r2_weighs_its_columns_by_what_each_leaves_to_explain() -> None:
+    column_r2, column_sst = torch.tensor([1.0, 0.0, 0.5]), torch.tensor([3.0, 1.0, 0.0], dtype=torch.float64)
+    assert latent_probe.term_r2(column_r2, column_sst, slice(0, 3)) == pytest.approx(0.75)  # the constant one left out
+
+
+def test_a_window_holds_the_proprioception_of_its_steps_oldest_first() -> None:
+    proprio = torch.arange(5 * 2 * 3, dtype=torch.float32).reshape(5, 2, 3)  # (steps, envs, dims)
+    rows = (torch.tensor([2, 4]), torch.tensor([1, 0]))
+    windows = latent_probe.windows_at(proprio, rows, 3)
+    torch.testing.assert_close(windows[0], proprio[0:3, 1].flatten())
+    torch.testing.assert_close(windows[1], proprio[2:5, 0].flatten())
 
 
 def test_the_probe_reads_every_privileged_term_from_both_latents(tmp_path) -> None:
@@ -37,20 +51,26 @@ def test_the_probe_reads_every_privileged_term_from_both_latents(tmp_path) -> No
     env, _, checkpoint = _saved_fresh_runner(tmp_path, num_envs=1)
     privileged_terms = list(env.observation_manager.term_shapes["privileged"])
     command = [sys.executable, "-m", "tac_loco.eval.latent_probe", str(checkpoint), "--num-envs", "4", "--steps", "6",
-               "--markdown", str(tmp_path / "probe.md")]
+               "--windows", "1", "3", "--markdown", str(tmp_path / "probe.md")]
     done = subprocess.run(command, capture_output=True, text=True, check=True, timeout=300)
     (line,) = done.stdout.splitlines()
     result = json.loads(line)
     assert list(result["terms"]) == privileged_terms
     assert result["latent_distance"] > 0  # two untrained encoders disagree
-    assert all(set(row) == {"dims", "r2_teacher", "r2_student"} for row in result["terms"].values())
+    sources = {"dims", "r2_teacher", "r2_student", "r2_window_1", "r2_window_3"}
+    assert all(set(row) == sources for row in result["terms"].values())
+    assert result["scored_rows"] == 2 * 4  # two envs scored at steps 2-5, the ones 2 steps into the episode
     assert sum(row["dims"] for row in result["terms"].values()) == env.observation_manager.group_dims["privileged"][0]
     assert len((tmp_path / "probe.md").read_text().splitlines()) == 2 + len(privileged_terms)
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
-    [(["--num-envs", "1"], "--num-envs must be >= 2"), (["--steps", "0"], "--steps must be >= 1")],
+    [
+        (["--num-envs", "1"], "--num-envs must be >= 2"),
+        (["--steps", "0"], "--steps must be >= 1"),
+        (["--steps", "5", "--windows", "10"], "--windows must each lie in 1..--steps (5)"),
+    ],
 )
 def test_bad_arguments_are_refused_naming_them(tmp_path, capsys, argv: list[str], message: str) -> None:
     with pytest.raises(SystemExit):
