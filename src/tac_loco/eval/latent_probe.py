@@ -52,9 +52,8 @@ def held_out_r2(features: torch.Tensor, targets: torch.Tensor, fit_rows: torch.T
     held_out = torch.nn.functional.pad((score - mean) / std, (0, 1), value=1.0)
     gram = design.T @ design + RIDGE * design.shape[0] * torch.eye(design.shape[1], dtype=design.dtype)
     weights = torch.linalg.solve(gram, design.T @ targets[fit_rows].double())
-    truth = targets[~fit_rows].double()
-    sse = (truth - held_out @ weights).pow(2).sum(dim=0)
-    sst = (truth - truth.mean(dim=0)).pow(2).sum(dim=0)
+    sse = (targets[~fit_rows].double() - held_out @ weights).pow(2).sum(dim=0)
+    sst = held_out_sst(targets, fit_rows)
     return torch.where(sst > 0, 1.0 - sse / sst.clamp_min(1e-30), torch.nan).float()
 
 
