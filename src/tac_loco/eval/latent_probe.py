@@ -27,7 +27,7 @@ import torch
 
 from tac_loco.inspect import stdout_to_stderr
 from tac_loco.launch import make_task_env, physics_transform
-from tac_loco.rl.checkpoint import checkpoint_task_id_of, load_checkpoint, runner_from_checkpoint
+from tac_loco.rl.checkpoint import checkpoint_task_id_of, inference_actor, load_checkpoint
 
 if TYPE_CHECKING:
     from tac_loco.envs import ManagerBasedRlEnv
@@ -73,19 +73,9 @@ def term_r2(column_r2: torch.Tensor, column_sst: torch.Tensor, columns: slice) -
     return float((r2[varying] * sst[varying]).sum() / sst[varying].sum())
 
 
-def group_term_columns(env: ManagerBasedRlEnv, group: str) -> dict[str, slice]:
-    """The columns of each term of a concatenated observation group, in concatenation order."""
-    columns, start = {}, 0
-    for name, shape in env.observation_manager.term_shapes[group].items():
-        width = math.prod(shape)
-        columns[name] = slice(start, start + width)
-        start += width
-    return columns
-
-
 def proprio_columns(env: ManagerBasedRlEnv) -> torch.Tensor:
     """The policy group's columns of the terms the history group stacks (the noisy proprioception, 63 dims)."""
-    policy = group_term_columns(env, "policy")
+    policy = env.observation_manager.term_slices["policy"]
     names = env.observation_manager.term_shapes["history"]
     return torch.cat([torch.arange(policy[name].start, policy[name].stop) for name in names])
 
@@ -141,7 +131,7 @@ def probe(env: ManagerBasedRlEnv, actor: Any, steps: int, windows: tuple[int, ..
     terms = {
         name: {"dims": columns.stop - columns.start}
         | {f"r2_{source}": term_r2(r2, sst, columns) for source, r2 in column_r2.items()}
-        for name, columns in group_term_columns(env, GROUP).items()
+        for name, columns in env.observation_manager.term_slices[GROUP].items()
     }
     return {
         "latent_distance": (record["teacher"] - record["student"]).norm(dim=-1).mean().item(),
@@ -191,8 +181,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         parser.error(str(error))
     with stdout_to_stderr():  # Warp and the runner print to stdout; the JSON line stands alone there
         env = make_task_env(task_id, args.num_envs, args.device, seed=args.seed, cfg_transform=set_physics)
-        with torch.random.fork_rng(devices=[torch.device(args.device)] if args.device.startswith("cuda") else []):
-            actor = runner_from_checkpoint(Path(args.checkpoint), env).get_inference_policy(device=env.device)
+        actor = inference_actor(Path(args.checkpoint), env)
         if not hasattr(actor, "history_latent"):
             parser.error(f"{args.checkpoint!r} holds a {type(actor).__name__}, which has no history and privileged "
                          "encoders to compare")

@@ -140,6 +140,17 @@ class ObservationManager(ManagerBase):
         return self._terms
 
     @property
+    def term_slices(self) -> dict[str, dict[str, slice]]:
+        """Per group, each term's columns in the group's concatenated (num_envs, D) tensor, in concatenation order."""
+        slices: dict[str, dict[str, slice]] = {}
+        for group, shapes in self.term_shapes.items():
+            start, slices[group] = 0, {}
+            for name, shape in shapes.items():
+                slices[group][name] = slice(start, start + math.prod(shape))
+                start += math.prod(shape)
+        return slices
+
+    @property
     def group_dims(self) -> dict[str, tuple[int, ...] | dict[str, tuple[int, ...]]]:
         """Per group, the (D,) of a concatenated group or the dict of term shapes."""
         return {

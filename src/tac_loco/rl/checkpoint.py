@@ -163,10 +163,16 @@ def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str
     return task["id"]
 
 
-def _from_training_checkpoint(path: Path, env, latent: str) -> Policy:
+def inference_actor(path: Path, env):
+    """The actor of a training checkpoint for ``env``, in eval mode, acting through its history latent; building it
+    draws nothing from the global generators (``torch.random.fork_rng`` around the weight initialisation)."""
     device = torch.device(env.device)
-    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):  # the weight init's draws
-        policy = runner_from_checkpoint(path, env).get_inference_policy(device=env.device)  # the history path
+    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
+        return runner_from_checkpoint(path, env).get_inference_policy(device=env.device)
+
+
+def _from_training_checkpoint(path: Path, env, latent: str) -> Policy:
+    policy = inference_actor(path, env)
     if latent == "privileged":
         if not hasattr(policy, "use_privileged_latent"):
             raise ValueError(

@@ -105,8 +105,9 @@ def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
     (offsets are within the group). Noise is left out: it is a training-time corruption."""
     manager = env.observation_manager
     groups = {}
+    slices = manager.term_slices
     for group_name, group_terms in manager.terms.items():
-        group_cfg, offset, terms = manager.cfg[group_name], 0, []
+        group_cfg, terms = manager.cfg[group_name], []
         for term in group_terms:
             term_cfg, shape = term.cfg, manager.term_shapes[group_name][term.name]
             history = group_cfg.history_length if group_cfg.history_length is not None else term_cfg.history_length
@@ -115,14 +116,13 @@ def env_observation_terms(env) -> dict[str, list[dict[str, Any]]]:
                     "name": term.name,
                     "func": f"{term.func.__module__}:{term.func.__qualname__}",
                     "params": _jsonable(_params_with_defaults(term.func, term_cfg.params)),
-                    "offset": offset,
+                    "offset": slices[group_name][term.name].start,
                     "shape": list(shape),
                     "clip": list(term_cfg.clip) if term_cfg.clip is not None else None,
                     "scale": term_cfg.scale,
                     "history_length": history,
                 }
             )
-            offset += math.prod(shape)
         groups[group_name] = terms
     return groups
 
