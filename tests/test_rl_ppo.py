@@ -12,7 +12,7 @@ from rsl_rl.storage import RolloutStorage
 from test_rl_fake_env import FakeTwoGroupEnv
 
 from tac_loco.rl import TacLocoActor, mixed_surrogate, tac_loco_train_cfg
-from tac_loco.rl.ppo import linear_ramp
+from tac_loco.rl.ppo import adaptation_action_loss, linear_ramp
 
 
 def small_cfg(**kwargs) -> dict:
@@ -167,6 +167,50 @@ def test_an_adaptation_interval_of_one_trains_the_history_encoder_alone() -> Non
     changed = {name for name in before if not torch.equal(before[name], after[name]) and "normalizer" not in name}
     assert changed and all(name.startswith("actor.history_encoder.") for name in changed), sorted(changed)
     assert runner.alg.num_updates == 3
+
+
+def test_the_adaptation_action_loss_reaches_the_student_latent_alone() -> None:
+    """The action-matching term is zero when the student's latent equals the teacher's, grows with their gap, and
+    sends gradient to the latent only: the policy MLP and the tactile encoder get no grads, so the adaptation step
+    can never move the policy."""
+    torch.manual_seed(4)
+    env = FakeTwoGroupEnv(num_envs=6)
+    runner = OnPolicyRunner(env, small_cfg(adaptation_interval=1, num_steps_per_env=4), None, "cpu")
+    actor = runner.alg._raw_actor
+    obs = env.get_observations()
+    teacher = actor.privileged_latent(obs).detach()
+    assert adaptation_action_loss(actor, obs, teacher.clone(), teacher).item() == 0.0
+    student = (teacher + 0.5 * torch.randn_like(teacher)).requires_grad_(True)
+    loss = adaptation_action_loss(actor, obs, student, teacher)
+    loss.backward()
+    assert loss.item() > 0.0 and student.grad is not None and student.grad.abs().sum() > 0.0
+    assert all(p.grad is None for p in (*actor.mlp.parameters(), *actor.tactile_encoder.parameters()))
+    expected = (actor.mlp(actor.get_latent(obs, student)) - actor.mlp(actor.get_latent(obs, teacher))).square()
+    torch.testing.assert_close(loss, expected.sum(-1).mean())
+
+
+def test_an_adaptation_action_coefficient_trains_the_encoder_alone_and_logs_its_term() -> None:
+    torch.manual_seed(5)
+    cfg = small_cfg(adaptation_interval=1, num_steps_per_env=8)
+    cfg["algorithm"]["adaptation_action_coef"] = 1.0
+    runner = OnPolicyRunner(FakeTwoGroupEnv(num_envs=8), cfg, None, "cpu")
+    actor = runner.alg._raw_actor
+    policy = {name: p.clone() for name, p in actor.mlp.named_parameters()}
+    encoder = {name: p.clone() for name, p in actor.history_encoder.named_parameters()}
+    update, logged = runner.alg.update, []
+    runner.alg.update = lambda: logged.append(update()) or logged[-1]
+    runner.learn(2)
+    assert all(torch.equal(policy[name], p) for name, p in actor.mlp.named_parameters())
+    assert any(not torch.equal(encoder[name], p) for name, p in actor.history_encoder.named_parameters())
+    assert [set(losses) for losses in logged] == [{"adaptation", "adaptation_action", "beta"}] * 2
+    assert all(losses["adaptation_action"] > 0.0 for losses in logged)
+
+
+def test_a_negative_adaptation_action_coefficient_is_refused() -> None:
+    cfg = small_cfg()
+    cfg["algorithm"]["adaptation_action_coef"] = -1.0
+    with pytest.raises(ValueError, match="adaptation_action_coef"):
+        OnPolicyRunner(FakeTwoGroupEnv(num_envs=2), cfg, None, "cpu")
 
 
 def test_value_heads_learn_their_own_returns() -> None:

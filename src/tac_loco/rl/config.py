@@ -145,5 +145,6 @@ def tac_loco_train_cfg(
             "learning_rate": learning_rate,
             "entropy_coef": entropy_coef,
             "action_bound_coef": 0.0,
+            "adaptation_action_coef": 0.0,
         },
     }

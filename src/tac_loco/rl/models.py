@@ -167,6 +167,15 @@ class TacLocoActor(nn.Module):
         parts.append(env_latent)
         return torch.cat(parts, dim=-1)
 
+    def frozen_mean(self, obs: TensorDict, env_latent: torch.Tensor) -> torch.Tensor:
+        """(batch, actions) means for a given (batch, latent_dim) environment latent, differentiable in that latent
+        only: the proprio and tactile parts are computed without gradients and the policy MLP runs on detached
+        weights, so a loss on the result trains whatever made ``env_latent`` and leaves the policy's grads alone."""
+        with torch.no_grad():
+            context = self.get_latent(obs, torch.zeros_like(env_latent))[:, : -env_latent.shape[-1]]
+        weights = {name: p.detach() for name, p in self.mlp.named_parameters()}
+        return torch.func.functional_call(self.mlp, weights, (torch.cat((context, env_latent), dim=-1),))
+
     def forward(
         self,
         obs: TensorDict,

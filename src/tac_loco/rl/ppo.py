@@ -79,6 +79,18 @@ def action_bound_loss(mean: torch.Tensor, low: torch.Tensor, high: torch.Tensor)
     return (torch.clamp_min(mean - high, 0.0).square() + torch.clamp_min(low - mean, 0.0).square()).sum(-1).mean()
 
 
+def adaptation_action_loss(
+    actor: TacLocoActor, obs: TensorDict, history_latent: torch.Tensor, privileged_latent: torch.Tensor
+) -> torch.Tensor:
+    """``mean_b sum_j (mu_j(o_b, z_hist_b) - mu_j(o_b, z_priv_b))^2``: how far the (B, A) action means of the frozen
+    policy move when the student's (B, latent) latent replaces the teacher's. Gradients reach ``history_latent``
+    only (``TacLocoActor.frozen_mean``). Ours, not DWBC's: its latent L2 weighs every latent dimension alike,
+    whether the policy reads it or not (docs/results.md, "What the student misses")."""
+    with torch.no_grad():
+        target = actor.frozen_mean(obs, privileged_latent)
+    return (actor.frozen_mean(obs, history_latent) - target).square().sum(dim=-1).mean()
+
+
 class TwoStreamPPO(PPO):
     """PPO on ``TacLocoActor`` / ``TwoHeadCritic`` with per-group GAE, advantage mixing and ROA."""
 
@@ -100,6 +112,7 @@ class TwoStreamPPO(PPO):
         graph_update: bool = False,
         action_bound_coef: float = 0.0,
         action_bounds: tuple[torch.Tensor, torch.Tensor] | None = None,
+        adaptation_action_coef: float = 0.0,
         **ppo_kwargs,
     ) -> None:
         """``roa_coef_schedule`` is (start, end, delay, duration) in updates; ``adaptation_interval`` 0 disables the
@@ -108,8 +121,15 @@ class TwoStreamPPO(PPO):
         CUDA graph: the same kernels on the same inputs, without the host launching the kernels of some 20
         mini-batch steps one by one. ``action_bound_coef`` (ours; 0, the default, is the paper's PPO) weighs
         ``action_bound_loss`` of the actor's means against ``action_bounds``, the (A,) low and high bounds past which
-        the env clips each action (``ActionManager.clip_bounds``)."""
+        the env clips each action (``ActionManager.clip_bounds``). ``adaptation_action_coef`` (ours; 0, the default,
+        is DWBC's adaptation step) adds ``adaptation_action_loss`` to the adaptation step's latent loss: the student
+        is then also judged by the actions its latent makes the frozen policy take."""
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        if not adaptation_action_coef >= 0.0:
+            raise ValueError(
+                f"algorithm.adaptation_action_coef must be >= 0 (0: latent loss only), got {adaptation_action_coef}"
+            )
+        self.adaptation_action_coef = float(adaptation_action_coef)
         if not action_bound_coef >= 0.0:
             raise ValueError(f"algorithm.action_bound_coef must be >= 0 (0: no bound loss), got {action_bound_coef}")
         if action_bound_coef > 0.0 and action_bounds is None:
@@ -368,21 +388,31 @@ class TwoStreamPPO(PPO):
             return torch.stack((surrogate, *value_losses, entropy, roa, kl, bound))
 
     def _update_history_encoder(self) -> dict[str, float]:
-        """DWBC's adaptation step: the history latent regresses onto the detached privileged latent."""
-        total = torch.zeros((), device=self.device)
+        """DWBC's adaptation step: the history latent regresses onto the detached privileged latent (plus, with
+        ``adaptation_action_coef``, the frozen policy's actions under the two latents)."""
+        totals = torch.zeros(2, device=self.device)
         encoder = self._raw_actor.history_encoder
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
             with torch.no_grad():
                 target = self.actor.privileged_latent(batch.observations)
-            loss = (target - self.actor.history_latent(batch.observations)).norm(dim=-1).mean()
+            latent = self.actor.history_latent(batch.observations)
+            latent_loss = (target - latent).norm(dim=-1).mean()
+            action_loss = torch.zeros((), device=self.device)
+            if self.adaptation_action_coef > 0.0:
+                action_loss = adaptation_action_loss(self._raw_actor, batch.observations, latent, target)
+            loss = latent_loss + self.adaptation_action_coef * action_loss
             self.history_optimizer.zero_grad()
             loss.backward()
             if self.is_multi_gpu:
                 reduce_gradients_in_buckets(encoder.parameters(), self.gpu_world_size, self.grad_reduce_bucket_mb)
             nn.utils.clip_grad_norm_(encoder.parameters(), self.max_grad_norm)
             self.history_optimizer.step()
-            total += loss.detach()
-        return {"adaptation": float(total) / (self.num_learning_epochs * self.num_mini_batches), "beta": self.beta}
+            totals += torch.stack((latent_loss, action_loss)).detach()
+        latent_mean, action_mean = (totals / (self.num_learning_epochs * self.num_mini_batches)).tolist()
+        losses = {"adaptation": latent_mean, "beta": self.beta}
+        if self.adaptation_action_coef > 0.0:
+            losses["adaptation_action"] = action_mean
+        return losses
 
     def _value_losses(self, values: torch.Tensor, batch: RolloutStorage.Batch) -> torch.Tensor:
         """(2,) mean squared value errors per head, clipped around the rollout values like rsl_rl's PPO."""
