@@ -15,7 +15,7 @@ SHIPPED = sorted((REPO / "policies").glob("*/policy.pt"))
 TASK_IDS = task_file_ids(REPO / "tasks" / "task")
 """``task=`` name -> registered id, from the Hydra config group."""
 EE_TRACKING_TASKS = {"tac_loco", "tac_loco_no_force_reward", "tac_loco_no_slip_retention"}
-"""Variants whose shipped policy learnt the EE motion (98.1 %, 98.7 % and 99.6 % success); the proprio-only run ended at
+"""Variants whose shipped policy learnt the EE motion (99.1 %, 98.7 % and 99.6 % success); the proprio-only run ended at
 26 % success, most of its failures in the EE tracking (docs/results.md), so for it only the walking is checked."""
 
 
@@ -49,7 +49,7 @@ def test_a_shipped_policy_tracks_its_commands_on_the_cpu(path: Path):
     standing, _ = mean_tracking_errors(task, "zero")
     assert finite
     walk = trained["lin_vel_error_mps"], standing["lin_vel_error_mps"]
-    # measured: 0.026 (tac_loco), 0.024 (no_force_reward), 0.048 (no_slip_retention), 0.021 (proprio) against 0.517 m/s
+    # measured: 0.029 (tac_loco), 0.024 (no_force_reward), 0.048 (no_slip_retention), 0.021 (proprio) against 0.517 m/s
     assert walk[0] < 0.25 * walk[1], walk
     if task in EE_TRACKING_TASKS:
         reach = trained["ee_position_error_m"], standing["ee_position_error_m"]
