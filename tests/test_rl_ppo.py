@@ -170,9 +170,9 @@ def test_an_adaptation_interval_of_one_trains_the_history_encoder_alone() -> Non
 
 
 def test_the_adaptation_action_loss_reaches_the_student_latent_alone() -> None:
-    """The action-matching term is zero when the student's latent equals the teacher's, grows with their gap, and
-    sends gradient to the latent only: the policy MLP and the tactile encoder get no grads, so the adaptation step
-    can never move the policy."""
+    """The action-matching term is zero when the student's latent equals the teacher's, equals the plain squared
+    action gap otherwise, and sends gradient to the latent only: the policy MLP and the tactile encoder get no
+    grads, so the adaptation step can never move the policy."""
     torch.manual_seed(4)
     env = FakeTwoGroupEnv(num_envs=6)
     runner = OnPolicyRunner(env, small_cfg(adaptation_interval=1, num_steps_per_env=4), None, "cpu")
