@@ -19,11 +19,14 @@ WORLD_SIZE = 2
 ITERATIONS = 3  # iteration 0 adapts the history encoder; 1 and 2 are PPO updates with the adaptive learning rate
 
 
-def _train(rank: int) -> dict[str, torch.Tensor]:
-    """One rank's run: its own initial parameters (torch seed) and its own envs (env seed)."""
+def _train(rank: int, algorithm: dict | None = None) -> dict[str, torch.Tensor]:
+    """One rank's run: its own initial parameters (torch seed) and its own envs (env seed); ``algorithm`` overrides
+    algorithm keys of the config."""
     torch.manual_seed(100 + rank)
     env = FakeTwoGroupEnv(num_envs=4, seed=rank)
-    runner = TacLocoRunner(env, small_cfg(num_steps_per_env=4), log_dir=None, device="cpu", run_config={})
+    cfg = small_cfg(num_steps_per_env=4)
+    cfg["algorithm"].update(algorithm or {})
+    runner = TacLocoRunner(env, cfg, log_dir=None, device="cpu", run_config={})
     runner.learn(ITERATIONS)
     return {**runner.alg.actor.state_dict(), "learning_rate": torch.tensor(runner.alg.learning_rate)}
 
@@ -57,3 +60,22 @@ def test_resuming_on_several_ranks_needs_fresh_envs(tmp_path) -> None:
     assert "env_state" not in torch.load(checkpoint, weights_only=False)["infos"]
     with pytest.raises(ValueError, match="on 2 ranks.*train.fresh_envs=true"):
         runner.resume(str(checkpoint))
+
+
+def test_encoder_only_iterations_with_the_action_term_keep_the_ranks_together(tmp_path, monkeypatch) -> None:
+    """The student's continuation (every iteration an adaptation step, with the action-matching term) on two ranks:
+    the history encoder's gradients are averaged across ranks, so both end with the same encoder, and the policy
+    network every rank received from rank 0 stays as it was."""
+    algorithm = {"adaptation_interval": 1, "adaptation_action_coef": 1.0}
+    first, second = spawn_ranks(_train, WORLD_SIZE, tmp_path, algorithm)
+    for name in first:
+        assert torch.equal(first[name], second[name]), name
+    for variable in ("WORLD_SIZE", "RANK", "LOCAL_RANK"):
+        monkeypatch.delenv(variable, raising=False)
+    torch.manual_seed(100)
+    untrained = TacLocoRunner(
+        FakeTwoGroupEnv(num_envs=4, seed=0), small_cfg(num_steps_per_env=4), log_dir=None, device="cpu", run_config={}
+    ).alg.actor.state_dict()
+    changed = {name for name in first if name in untrained and not torch.equal(first[name], untrained[name])}
+    assert any(name.startswith("history_encoder.") for name in changed), sorted(changed)
+    assert not {name for name in changed if name.startswith("mlp.")}, sorted(changed)
