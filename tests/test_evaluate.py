@@ -240,7 +240,7 @@ def test_the_same_seed_gives_the_same_json(evaluation):
 def test_comparison_table_and_retention_plot(evaluation, tmp_path, capsys):
     summary = evaluation[0][0]
     nominal = {**summary, "task": "tac_loco", "scenario": {"object": None, "disturbance_n": None}}
-    proprio = {**nominal, "task": "tac_loco_proprio", "success_rate": 0.5}
+    proprio = {**nominal, "task": "tac_loco_proprio", "held_rate": 0.5}
     paths = []
     for name, content in (("full.json", nominal), ("proprio.json.gz", proprio), ("sphere.json", summary)):
         paths.append(tmp_path / name)
@@ -250,7 +250,10 @@ def test_comparison_table_and_retention_plot(evaluation, tmp_path, capsys):
     assert compare.main([*map(str, paths), "--markdown", str(table_path), "--plot", str(plot_path)]) == 0
     rows = table_path.read_text().splitlines()
     assert rows[0].startswith("| variant | episodes | success, ours | success, paper |") and len(rows) == 5
-    assert "| 99.9 % |" in rows[2] and "| 13.11 |" in rows[2] and "| 24.65 |" in rows[2]
+    cells = [row.split(" | ") for row in rows]
+    held_paper = cells[0].index("held to the end, paper")
+    assert cells[2][held_paper] == "99.9 %" and "| 13.11 |" in rows[2] and "| 24.65 |" in rows[2]
+    assert cells[2][cells[0].index("success, paper")] == "-"
     assert "| 50.0 % | 46.4 % |" in rows[3]
     assert "tac_loco (object sphere, pushes <= 5.6 N)" in rows[4] and "99.9" not in rows[4]
     assert plot_path.stat().st_size > 1000 and capsys.readouterr().out == table_path.read_text()

@@ -21,12 +21,13 @@ from tac_loco.eval.plots import distinct_labels, percent, plot_retention
 from tac_loco.utils.atomic import atomic_write_text, check_writable_output
 
 PAPER = {
-    "tac_loco": {"success_rate": 0.999, "mean_grasp_force_n": 13.11, "mean_gripper_width_mm": 24.65},
-    "tac_loco_proprio": {"success_rate": 0.464},
+    "tac_loco": {"held_rate": 0.999, "mean_grasp_force_n": 13.11, "mean_gripper_width_mm": 24.65},
+    "tac_loco_proprio": {"held_rate": 0.464},
     "tac_loco_no_force_reward": {"mean_grasp_force_n": 24.76, "mean_gripper_width_mm": 22.20},
     "tac_loco_no_slip_retention": {"mean_grasp_force_n": 25.74, "mean_gripper_width_mm": 21.62},
 }
-"""The paper's numbers by task name (``tasks/task/<name>.yaml``)."""
+"""The paper's numbers by task name (``tasks/task/<name>.yaml``). Its 99.9 % and 46.4 % are retention, the rollouts
+that hold the object for the whole trajectory: our ``held_rate``. The paper has no EE-tolerance success rate."""
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
 
 
