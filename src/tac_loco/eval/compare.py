@@ -26,8 +26,9 @@ PAPER = {
     "tac_loco_no_force_reward": {"mean_grasp_force_n": 24.76, "mean_gripper_width_mm": 22.20},
     "tac_loco_no_slip_retention": {"mean_grasp_force_n": 25.74, "mean_gripper_width_mm": 21.62},
 }
-"""The paper's numbers by task name (``tasks/task/<name>.yaml``). Its 99.9 % and 46.4 % are retention, the rollouts
-that hold the object for the whole trajectory: our ``held_rate``. The paper has no EE-tolerance success rate."""
+"""The paper's numbers by task name (``tasks/task/<name>.yaml``). Its 99.9 % and 46.4 % come with its retention
+figure, the rollouts that keep the object over the whole trajectory: our ``held_rate``. Our ``success_rate`` also asks
+the EE to end within a tolerance of our choosing, which the paper states no number for."""
 REQUIRED_KEYS = ("task", "episodes", "success_rate", "mean_grasp_force_n", "mean_gripper_width_mm", "retention")
 
 
