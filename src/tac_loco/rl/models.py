@@ -156,23 +156,25 @@ class TacLocoActor(nn.Module):
     def history_latent(self, obs: TensorDict) -> torch.Tensor:
         return self.history_encoder(self.history_normalizer(self._cat(obs, self.history_groups)))
 
-    def get_latent(self, obs: TensorDict, env_latent: torch.Tensor | None = None) -> torch.Tensor:
-        """The backbone input: normalised proprio + commands, tactile latent, environment latent; ``env_latent``
-        (batch, latent_dim) given by the caller is used as is (the PPO update already has the privileged one)."""
+    def policy_context(self, obs: TensorDict) -> torch.Tensor:
+        """(batch, obs_dim [+ tactile_latent_dim]) the backbone input before the environment latent: normalised
+        proprio + commands, then the tactile latent."""
         parts = [self.obs_normalizer(self._cat(obs, self.obs_groups))]
         if self.tactile_encoder is not None:
             parts.append(self.tactile_encoder(self._cat(obs, self.tactile_groups)))
-        if env_latent is None:
-            env_latent = self.privileged_latent(obs) if self.use_privileged_latent else self.history_latent(obs)
-        parts.append(env_latent)
         return torch.cat(parts, dim=-1)
 
-    def frozen_mean(self, obs: TensorDict, env_latent: torch.Tensor) -> torch.Tensor:
-        """(batch, actions) means for a given (batch, latent_dim) environment latent, differentiable in that latent
-        only: the proprio and tactile parts are computed without gradients and the policy MLP runs on detached
-        weights, so a loss on the result trains whatever made ``env_latent`` and leaves the policy's grads alone."""
-        with torch.no_grad():
-            context = self.get_latent(obs, torch.zeros_like(env_latent))[:, : -env_latent.shape[-1]]
+    def get_latent(self, obs: TensorDict, env_latent: torch.Tensor | None = None) -> torch.Tensor:
+        """The backbone input: ``policy_context`` and the environment latent; ``env_latent`` (batch, latent_dim)
+        given by the caller is used as is (the PPO update already has the privileged one)."""
+        if env_latent is None:
+            env_latent = self.privileged_latent(obs) if self.use_privileged_latent else self.history_latent(obs)
+        return torch.cat((self.policy_context(obs), env_latent), dim=-1)
+
+    def frozen_mean(self, context: torch.Tensor, env_latent: torch.Tensor) -> torch.Tensor:
+        """(batch, actions) means of the policy MLP on detached weights for a ``policy_context`` and a (batch,
+        latent_dim) environment latent: a loss on the result trains whatever made its inputs and leaves the policy's
+        grads alone."""
         weights = {name: p.detach() for name, p in self.mlp.named_parameters()}
         return torch.func.functional_call(self.mlp, weights, (torch.cat((context, env_latent), dim=-1),))
 

@@ -84,11 +84,13 @@ def adaptation_action_loss(
 ) -> torch.Tensor:
     """``mean_b sum_j (mu_j(o_b, z_hist_b) - mu_j(o_b, z_priv_b))^2``: how far the (B, A) action means of the frozen
     policy move when the student's (B, latent) latent replaces the teacher's. Gradients reach ``history_latent``
-    only (``TacLocoActor.frozen_mean``). Ours, not DWBC's: its latent L2 weighs every latent dimension alike,
-    whether the policy reads it or not (docs/results.md, "What the student misses")."""
+    only: the proprio and tactile context is computed without them and ``TacLocoActor.frozen_mean`` runs the policy
+    on detached weights. Ours, not DWBC's: its latent L2 weighs every latent dimension alike, whether the policy
+    reads it or not (docs/results.md, "What the student misses")."""
     with torch.no_grad():
-        target = actor.frozen_mean(obs, privileged_latent)
-    return (actor.frozen_mean(obs, history_latent) - target).square().sum(dim=-1).mean()
+        context = actor.policy_context(obs)
+        target = actor.frozen_mean(context, privileged_latent)
+    return (actor.frozen_mean(context, history_latent) - target).square().sum(dim=-1).mean()
 
 
 class TwoStreamPPO(PPO):
