@@ -11,7 +11,8 @@
 #                                                     # CUDA kernel cache a lease carries (about 4 minutes on 2 cores)
 #
 # KEEP names what the plan reads, e.g. runs/tac_loco_no_force_reward/short_s0 for a repro that continues it, or
-# policies/tac_loco for an evaluation of the shipped policy. narrow refuses to start while those folders hold
+# policies/tac_loco for an evaluation of the shipped policy (the folder: policy.pt is read with its policy.json,
+# so a KEEP of one file under policies/ is refused). narrow refuses to start while those folders hold
 # uncommitted changes, which a sparse checkout could drop.
 set -euo pipefail
 LEFT_OUT=(runs results policies docs/images)
@@ -32,6 +33,11 @@ narrow() {
   for path in "${LEFT_OUT[@]}"; do patterns+=("!/$path/"); done
   for path in "$@"; do
     path=${path%/}
+    case "$path" in
+      policies/*/*)  # evaluate.py loads policy.pt with the spec beside it; a lone file fails the plan's evaluations
+        echo "device_tree: KEEP '$path' is one file of a shipped policy; allowed: its folder, $(dirname "$path")" >&2
+        return 2 ;;
+    esac
     if [ -z "$(git ls-files -- "$path" | head -1)" ]; then
       echo "device_tree: KEEP '$path' holds no tracked file; allowed: a tracked folder or file, e.g. runs/<task>/<run>" >&2
       return 2

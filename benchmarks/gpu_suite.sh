@@ -3,8 +3,12 @@
 #
 #   bash benchmarks/gpu_suite.sh start WAIT_S   # launch the plan in the background (setsid), wait, collect
 #   PLAN=repro TASKS="tac_loco tac_loco_proprio" REPRO_MIN=8 RUN=short_s0 bash benchmarks/gpu_suite.sh start WAIT_S
-#   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect
+#   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect (its RUN's runs)
 #   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
+#
+# Plans can share the one GPU side by side, each in its own folder (S=/tmp/<name>; a start refuses only while a plan
+# runs in its own folder); a wait or stop with that S= collects that folder's results and RUN's runs (the RUN its
+# plan started with unless one is given) into $OUT, which each collect empties first: one folder a call.
 #   RUN=short_s0 bash benchmarks/gpu_suite.sh unpack FILES_AT   # here: what a call brought back, into the repository
 #
 # A start refuses while a plan still runs in $S; a start after a finished plan on the same machine continues each run
@@ -36,7 +40,9 @@
 # of LATENT_TASK (default tac_loco; not TASKS, so that a repro of other tasks can share the plan) evaluated through
 # each LATENTS encoder (default "history privileged": the deployment path and its teacher, the privileged encoder;
 # EPISODES rollouts, EVAL_PHYSICS as PLAN=eval's), so the pair tells what the history encoder costs; eval.tar brings
-# back eval_<task>_latent_<latent>/.
+# back eval_<task>_latent_<latent>/. LATENT_SCENARIO (default base, the training object; or one of SCENARIOS' kinds:
+# sphere, strawberry, push) evaluates the pair in that scenario instead (eval_<task>_latent_<latent>_<scenario>/),
+# e.g. whether the teacher holds under the extra pushes as often as its student.
 # PLAN=sweep: benchmarks/physics.py (tactile scene, 4096 envs, its grasp drift and hold beside the speed) for each
 # SWEEP option: default, physics:FIELD=VALUE (a PhysicsCfg field), solver:KEY=VALUE (a SolverMuJoCo keyword),
 # mjw:KEY=VALUE (a MuJoCo Warp opt field); PLAN=bench ends with it.
@@ -117,11 +123,14 @@ EVAL_BASE=${EVAL_BASE:-1}  # PLAN=eval: 0 evaluates only the GENERALISE tasks' S
 LATENT_POLICY=${LATENT_POLICY:-}  # PLAN=latent's checkpoint, a path in the tree
 LATENTS=${LATENTS:-history privileged}  # PLAN=latent's encoders, in order
 LATENT_TASK=${LATENT_TASK:-tac_loco}  # PLAN=latent's task
+LATENT_SCENARIO=${LATENT_SCENARIO:-base}  # PLAN=latent's scenario: base, sphere, strawberry or push
+RUN_GIVEN=${RUN:+1}  # wait and stop collect the runs of the plan's RUN (kept in $S/run) unless RUN is given
 RUN=${RUN:-gpu_$(date +%m%d)}
 # to the plan
 export S TRAIN_MIN SOAK_MIN GO2_MIN REPRO_MIN REPRO_TOTAL EVAL_MIN EPISODES SCENARIOS TASKS GENERALISE RUN
 export CUDA_GRAPH UPDATE_GRAPH UPDATE_BENCH PROFILES PROFILE_ENVS EVAL_BASE EVAL_PHYSICS SWEEP SOLVER_SWEEP
 export SCALING_RANKS SCALING_ENVS REPRO_RANKS REPRO_ENVS REPRO_OVERRIDES LATENT_POLICY LATENTS LATENT_TASK
+export LATENT_SCENARIO
 mkdir -p "$S" "$OUT"
 BASE_PYTHONPATH=${PYTHONPATH:-}
 export PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$PWD/src" PYTHONUNBUFFERED=1
@@ -450,12 +459,14 @@ evaluations() {  # each task's exported policy of runs/<task>/<RUN>/, the paper'
   done
 }
 
-latent_pair() {  # LATENT_POLICY through each LATENTS encoder, the task's training object, the paper's protocol
-  local task=$LATENT_TASK latent name
-  echo "$(date +%T) $task: evaluating $LATENT_POLICY through the $LATENTS latents" >> "$S/progress.txt"
+latent_pair() {  # LATENT_POLICY through each LATENTS encoder in LATENT_SCENARIO, the paper's protocol
+  local task=$LATENT_TASK latent name suffix=""
+  [ "$LATENT_SCENARIO" = base ] || suffix="_$LATENT_SCENARIO"
+  echo "$(date +%T) $task: evaluating $LATENT_POLICY through the $LATENTS latents ($LATENT_SCENARIO)" >> "$S/progress.txt"
   for latent in $LATENTS; do
-    name="eval_${task}_latent_$latent"
-    evaluation "$name" "$name" "$task" "$LATENT_POLICY" eval.latent="$latent" $(physics_overrides)
+    name="eval_${task}_latent_$latent$suffix"
+    evaluation "$name" "$name" "$task" "$LATENT_POLICY" eval.latent="$latent" \
+      $(scenario_overrides "$LATENT_SCENARIO") $(physics_overrides)
   done
 }
 
@@ -668,6 +679,9 @@ check_scaling() {  # the rank and env counts of PLAN=scaling and of a repro on s
 check_latent() {  # PLAN=latent: its encoders known, its checkpoint in the tree, one task to build it in
   case " ${PLAN:-plan} " in *" latent "*) ;; *) return 0 ;; esac
   check_words LATENTS "$LATENTS" "history privileged" || return 2
+  check_words LATENT_SCENARIO "$LATENT_SCENARIO" "base sphere strawberry push" || return 2
+  [ "$(wc -w <<< "$LATENT_SCENARIO")" = 1 ] \
+    || { echo "LATENT_SCENARIO='$LATENT_SCENARIO': one scenario a plan; allowed: base, sphere, strawberry, push" >&2; return 2; }
   if [ -z "$LATENT_POLICY" ] || [ ! -f "$LATENT_POLICY" ]; then
     echo "LATENT_POLICY='$LATENT_POLICY': no such checkpoint in the tree; PLAN=latent needs a training checkpoint," \
       "e.g. LATENT_POLICY=latent_model_2599.pt after git show <commit>:runs/tac_loco/<run>/model_2599.pt > it" >&2
@@ -752,6 +766,11 @@ carry_graph_markers() {  # an earlier plan's passed graph tests (graph.ok, updat
   done
 }
 
+plan_run() {  # RUN, where the caller gave none, is the one the plan in $S started with (a collect takes its runs)
+  [ -z "$RUN_GIVEN" ] && [ -f "$S/run" ] && RUN=$(cat "$S/run")
+  return 0
+}
+
 case "${1:-}" in
   run) run_plans ;;
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
@@ -761,7 +780,7 @@ case "${1:-}" in
       exit 2
     fi
     carried=$(mktemp -d) && carry_checkpoints "$carried" && carry_graph_markers "$carried"
-    rm -rf "$S" && mkdir -p "$S/repo" && echo "$$" > "$S/call"
+    rm -rf "$S" && mkdir -p "$S/repo" && echo "$$" > "$S/call" && echo "$RUN" > "$S/run"
     mv "$carried"/*.ok "$S"/ 2> /dev/null
     restore_kernel_cache
     tar -c --exclude='./.whl_*' --exclude=./.git . | tar -x -C "$S/repo"
@@ -773,11 +792,13 @@ case "${1:-}" in
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
       bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null & echo $! > "$S/plan.pid")
     wait_for "${2:-500}"; collect ;;
-  wait) echo "$$" > "$S/call"; wait_for "${2:-500}"; collect ;;
+  wait) plan_run; echo "$$" > "$S/call"; wait_for "${2:-500}"; collect ;;
   stop)
-    echo "$$" > "$S/call"
-    # the python process itself (not the timeout wrapping it, which would add a SIGTERM: a second signal aborts)
-    pkill -INT -f "^python train.py" && for _ in $(seq 60); do pgrep -f "^python train.py" >/dev/null || break; sleep 2; done
+    plan_run; echo "$$" > "$S/call"
+    # the python process itself (not the timeout wrapping it, which would add a SIGTERM: a second signal aborts), and
+    # only this folder's: plans side by side in other folders train on
+    trainer="^python train.py .*train.log_dir=$S/logs( |$)"
+    pkill -INT -f "$trainer" && for _ in $(seq 60); do pgrep -f "$trainer" >/dev/null || break; sleep 2; done
     collect ;;
   unpack) [ -d "${2:-}" ] || { echo "usage: RUN=<run> bash benchmarks/gpu_suite.sh unpack FILES_AT" >&2; exit 2; }
     unpack "$2" ;;

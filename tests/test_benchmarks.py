@@ -276,6 +276,21 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
     assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
 
 
+@pytest.mark.parametrize(("given", "collected"), [(None, "tac_loco.tar"), ("other", None)])
+def test_gpu_suite_wait_collects_the_runs_of_the_run_its_plan_started_with(tmp_path, given: str | None,
+                                                                         collected: str | None):
+    session, out = tmp_path / "session", tmp_path / "out"
+    (session / "logs" / "tac_loco" / "r0").mkdir(parents=True)
+    (session / "logs" / "tac_loco" / "r0" / "events.out.tfevents.1").write_text("events")
+    (session / "run").write_text("r0\n")  # what start wrote
+    env = {key: value for key, value in os.environ.items() if key != "RUN"}
+    env.update({"S": str(session), "OUT": str(out), **({"RUN": given} if given else {})})
+    result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "wait", "0"], check=False, env=env,
+                            cwd=BENCHMARKS.parent, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert [path.name for path in out.iterdir() if path.suffix == ".tar"] == ([collected] if collected else [])
+
+
 def _suite_session(tmp_path, tasks: tuple[str, ...]):
     """A session with results, a log, a 16 MiB kernel cache (two parts) and one run per task, the last newest."""
     session = tmp_path / "session"
@@ -450,6 +465,10 @@ def test_gpu_suite_refuses_a_bad_sweep_option_before_starting_anything(tmp_path,
      "LATENTS: unknown word 'teacher'; allowed: history privileged"),
     ({"LATENT_POLICY": "README.md", "LATENT_TASK": "tac_loco tac_loco_proprio"},
      "LATENT_TASK='tac_loco tac_loco_proprio': PLAN=latent evaluates one checkpoint, so one task"),
+    ({"LATENT_POLICY": "README.md", "LATENT_SCENARIO": "pushes"},
+     "LATENT_SCENARIO: unknown word 'pushes'; allowed: base sphere strawberry push"),
+    ({"LATENT_POLICY": "README.md", "LATENT_SCENARIO": "sphere push"},
+     "LATENT_SCENARIO='sphere push': one scenario a plan; allowed: base, sphere, strawberry, push"),
 ])
 def test_gpu_suite_refuses_a_bad_latent_plan_before_starting_anything(tmp_path, settings: dict, message: str):
     result = _refused_start(tmp_path, PLAN="latent", **settings)
@@ -467,6 +486,17 @@ def test_gpu_suite_latent_plan_evaluates_one_checkpoint_through_each_encoder(tmp
             f"evaluate.py task=tac_loco eval.policy=model_7.pt eval.episodes=16 eval.out={out}/summary.json "
             f"eval.plots_dir={out} eval.latent={latent} env.scene.physics.iterations=10")
         assert out.is_dir()
+
+
+def test_gpu_suite_latent_plan_evaluates_the_pair_in_the_scenario_named(tmp_path):
+    session = _run_with_python_shim(tmp_path, 'echo \'{"args": "\'"$*"\'"}\'', PLAN="latent",
+                                    LATENT_POLICY="model_7.pt", EPISODES="16", LATENT_SCENARIO="push")
+    rows = {row["step"]: row["result"]["args"] for row in map(json.loads, (session / "results.jsonl").open())}
+    assert list(rows) == ["eval_tac_loco_latent_history_push", "eval_tac_loco_latent_privileged_push"]
+    out = session / "eval" / "eval_tac_loco_latent_privileged_push"
+    assert rows["eval_tac_loco_latent_privileged_push"] == (
+        f"evaluate.py task=tac_loco eval.policy=model_7.pt eval.episodes=16 eval.out={out}/summary.json "
+        f"eval.plots_dir={out} eval.latent=privileged eval.disturbance_n=5.6")
 
 
 def test_gpu_suite_refuses_a_bad_profile_env_count_before_starting_anything(tmp_path):
@@ -706,6 +736,9 @@ def test_device_tree_leaves_out_the_bulky_folders_but_the_kept_run_and_widens_ba
     assert all((repo / name).is_file() for name in files)
     missing = device_tree("narrow", "runs/c")
     assert missing.returncode == 2 and "KEEP 'runs/c' holds no tracked file" in missing.stderr
+    lone = device_tree("narrow", "policies/a/policy.pt")
+    assert lone.returncode == 2
+    assert "KEEP 'policies/a/policy.pt' is one file of a shipped policy; allowed: its folder, policies/a" in lone.stderr
     (repo / "runs/b/r0/model_9.pt").write_bytes(b"changed")
     refused = device_tree("narrow")
     assert refused.returncode == 2 and "uncommitted changes under runs" in refused.stderr
@@ -770,6 +803,30 @@ def test_gpu_suite_start_continues_from_an_earlier_plans_newer_checkpoint(tmp_pa
     assert sorted(p.name for p in (plan_tree / "ahead" / "r0").iterdir()) == ["model_5.pt", "model_9.pt"]
     assert sorted(p.name for p in (plan_tree / "behind" / "r0").iterdir()) == ["model_4.pt"]
     assert "plan done" in result.stdout
+    assert (session / "run").read_text() == "r0\n"
+
+
+def test_gpu_suite_stop_interrupts_only_its_own_folders_training(tmp_path):
+    bin_dir, work = tmp_path / "bin", tmp_path / "work"
+    bin_dir.mkdir()
+    work.mkdir()
+    (bin_dir / "python").symlink_to(sys.executable)
+    (work / "train.py").write_text("import time\nwhile True:\n    time.sleep(0.1)\n")
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}"}
+    own, other = tmp_path / "own", tmp_path / "own_other"  # the other folder's name extends this one's
+    trainers = {folder: subprocess.Popen(["python", "train.py", "task=t", f"train.log_dir={folder}/logs", "seed=0"],
+                                         cwd=work, env=env) for folder in (own, other)}
+    try:
+        time.sleep(1)
+        result = subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "stop"], check=False, cwd=BENCHMARKS.parent,
+                                env={**env, "S": str(own), "OUT": str(tmp_path / "out"), "RUN": "r0"},
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 0, result.stderr
+        assert trainers[own].wait(timeout=10) != 0  # KeyboardInterrupt
+        assert trainers[other].poll() is None
+    finally:
+        for trainer in trainers.values():
+            trainer.kill()
 
 
 def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):

@@ -15,8 +15,9 @@ SHIPPED = sorted((REPO / "policies").glob("*/policy.pt"))
 TASK_IDS = task_file_ids(REPO / "tasks" / "task")
 """``task=`` name -> registered id, from the Hydra config group."""
 EE_TRACKING_TASKS = {"tac_loco", "tac_loco_no_force_reward", "tac_loco_no_slip_retention"}
-"""Variants whose shipped policy learnt the EE motion (99.1 %, 98.7 % and 99.6 % success); the proprio-only run ended at
-26 % success, most of its failures in the EE tracking (docs/results.md), so for it only the walking is checked."""
+"""Variants whose shipped policy learnt the EE motion (99.06 %, 98.85 % and 99.67 % success); the proprio-only policy
+ends at 28 % success, most of its failures in the EE tracking (docs/results.md), so for it only the walking is
+checked."""
 
 
 def mean_tracking_errors(task: str, policy_name: str, steps: int = 60) -> tuple[dict[str, float], bool]:
@@ -49,9 +50,9 @@ def test_a_shipped_policy_tracks_its_commands_on_the_cpu(path: Path):
     standing, _ = mean_tracking_errors(task, "zero")
     assert finite
     walk = trained["lin_vel_error_mps"], standing["lin_vel_error_mps"]
-    # measured: 0.029 (tac_loco), 0.024 (no_force_reward), 0.048 (no_slip_retention), 0.021 (proprio) against 0.517 m/s
+    # measured: 0.029 (tac_loco), 0.023 (no_force_reward), 0.046 (no_slip_retention), 0.018 (proprio) against 0.517 m/s
     assert walk[0] < 0.25 * walk[1], walk
     if task in EE_TRACKING_TASKS:
         reach = trained["ee_position_error_m"], standing["ee_position_error_m"]
-        # measured: 0.009 m (tac_loco), 0.005 m (no_force_reward), 0.004 m (no_slip_retention) against 0.092 m
+        # measured: 0.009 m (tac_loco), 0.007 m (no_force_reward), 0.004 m (no_slip_retention) against 0.092 m
         assert reach[0] < 0.02 and reach[0] < 0.25 * reach[1], reach
