@@ -5,11 +5,11 @@
 #   PLAN=repro TASKS="tac_loco tac_loco_proprio" REPRO_MIN=8 RUN=short_s0 bash benchmarks/gpu_suite.sh start WAIT_S
 #   bash benchmarks/gpu_suite.sh wait WAIT_S    # wait until the plan ends or WAIT_S pass, collect (its RUN's runs)
 #   bash benchmarks/gpu_suite.sh stop           # stop the training step cleanly (SIGINT), collect
+#   RUN=short_s0 bash benchmarks/gpu_suite.sh unpack FILES_AT   # here: what a call brought back, into the repository
 #
 # Plans can share the one GPU side by side, each in its own folder (S=/tmp/<name>; a start refuses only while a plan
 # runs in its own folder); a wait or stop with that S= collects that folder's results and RUN's runs (the RUN its
 # plan started with unless one is given) into $OUT, which each collect empties first: one folder a call.
-#   RUN=short_s0 bash benchmarks/gpu_suite.sh unpack FILES_AT   # here: what a call brought back, into the repository
 #
 # A start refuses while a plan still runs in $S; a start after a finished plan on the same machine continues each run
 # from that plan's newest checkpoint where it is ahead of the tree's (the tree is re-sent with each call, its

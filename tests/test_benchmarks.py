@@ -811,7 +811,9 @@ def test_gpu_suite_stop_interrupts_only_its_own_folders_training(tmp_path):
     bin_dir.mkdir()
     work.mkdir()
     (bin_dir / "python").symlink_to(sys.executable)
-    (work / "train.py").write_text("import time\nwhile True:\n    time.sleep(0.1)\n")
+    # like train.py, its own SIGINT handler: a process started in the background may inherit SIGINT ignored
+    (work / "train.py").write_text("import signal, sys, time\nsignal.signal(signal.SIGINT, lambda *_: sys.exit(3))\n"
+                                   "while True:\n    time.sleep(0.1)\n")
     env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}"}
     own, other = tmp_path / "own", tmp_path / "own_other"  # the other folder's name extends this one's
     trainers = {folder: subprocess.Popen(["python", "train.py", "task=t", f"train.log_dir={folder}/logs", "seed=0"],
@@ -822,7 +824,7 @@ def test_gpu_suite_stop_interrupts_only_its_own_folders_training(tmp_path):
                                 env={**env, "S": str(own), "OUT": str(tmp_path / "out"), "RUN": "r0"},
                                 capture_output=True, text=True, timeout=60)
         assert result.returncode == 0, result.stderr
-        assert trainers[own].wait(timeout=10) != 0  # KeyboardInterrupt
+        assert trainers[own].wait(timeout=10) == 3
         assert trainers[other].poll() is None
     finally:
         for trainer in trainers.values():
