@@ -679,9 +679,10 @@ check_scaling() {  # the rank and env counts of PLAN=scaling and of a repro on s
 check_latent() {  # PLAN=latent: its encoders known, its checkpoint in the tree, one task to build it in
   case " ${PLAN:-plan} " in *" latent "*) ;; *) return 0 ;; esac
   check_words LATENTS "$LATENTS" "history privileged" || return 2
-  check_words LATENT_SCENARIO "$LATENT_SCENARIO" "base sphere strawberry push" || return 2
+  local scenarios="base sphere strawberry push"  # scenario_overrides' words
+  check_words LATENT_SCENARIO "$LATENT_SCENARIO" "$scenarios" || return 2
   [ "$(wc -w <<< "$LATENT_SCENARIO")" = 1 ] \
-    || { echo "LATENT_SCENARIO='$LATENT_SCENARIO': one scenario a plan; allowed: base, sphere, strawberry, push" >&2; return 2; }
+    || { echo "LATENT_SCENARIO='$LATENT_SCENARIO': one scenario a plan; allowed: ${scenarios// /, }" >&2; return 2; }
   if [ -z "$LATENT_POLICY" ] || [ ! -f "$LATENT_POLICY" ]; then
     echo "LATENT_POLICY='$LATENT_POLICY': no such checkpoint in the tree; PLAN=latent needs a training checkpoint," \
       "e.g. LATENT_POLICY=latent_model_2599.pt after git show <commit>:runs/tac_loco/<run>/model_2599.pt > it" >&2

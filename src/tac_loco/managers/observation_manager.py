@@ -146,8 +146,8 @@ class ObservationManager(ManagerBase):
         for group, shapes in self.term_shapes.items():
             start, slices[group] = 0, {}
             for name, shape in shapes.items():
-                slices[group][name] = slice(start, start + math.prod(shape))
-                start += math.prod(shape)
+                end = start + math.prod(shape)
+                slices[group][name], start = slice(start, end), end
         return slices
 
     @property

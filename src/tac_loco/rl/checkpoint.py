@@ -163,7 +163,7 @@ def checkpoint_task_id_of(checkpoint: dict, path: str | os.PathLike[str]) -> str
     return task["id"]
 
 
-def inference_actor(path: Path, env):
+def inference_actor(path: Path, env) -> Policy:
     """The actor of a training checkpoint for ``env``, in eval mode, acting through its history latent; building it
     draws nothing from the global generators (``torch.random.fork_rng`` around the weight initialisation)."""
     device = torch.device(env.device)
