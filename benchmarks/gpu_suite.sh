@@ -773,7 +773,7 @@ plan_run() {  # RUN, where the caller gave none, is the one the plan in $S start
 }
 
 case "${1:-}" in
-  run) run_plans ;;
+  run) echo "$$" > "$S/plan.pid"; run_plans ;;  # its own pid: the start's processes may end with the device call
   start)  # the plan runs on a copy of the tree: a later call re-sends the working tree, maybe changed
     check_plans || exit 2
     if [ -f "$S/plan.pid" ] && [ ! -f "$S/plan.done" ] && kill -0 "$(cat "$S/plan.pid")" 2> /dev/null; then
@@ -791,7 +791,8 @@ case "${1:-}" in
     done
     rm -rf "$carried"
     (cd "$S/repo" && PYTHONPATH="$BASE_PYTHONPATH" setsid nohup \
-      bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null & echo $! > "$S/plan.pid")
+      bash benchmarks/gpu_suite.sh run > "$S/plan.out" 2>&1 < /dev/null &)
+    for _ in $(seq 100); do [ -s "$S/plan.pid" ] && break; sleep 0.1; done  # the plan writes it first thing
     wait_for "${2:-500}"; collect ;;
   wait) plan_run; echo "$$" > "$S/call"; wait_for "${2:-500}"; collect ;;
   stop)

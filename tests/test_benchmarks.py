@@ -1,5 +1,6 @@
 """The benchmark scripts run on CPU with tiny sizes and print one JSON object with their documented keys."""
 
+import contextlib
 import gzip
 import importlib.util
 import json
@@ -844,6 +845,37 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
         running.kill()
     assert result.returncode == 2 and f"a plan is still running in {session}" in result.stderr
     assert (session / "plan.pid").exists()
+
+
+def test_gpu_suite_start_refuses_while_a_plan_runs_after_the_call_that_started_it_ended(tmp_path):
+    """The device ends a call's process group when the call returns; the plan (its own session) runs on, and a start
+    in a later call must still see it (on 2026-12-25 one did not, and its ``rm -rf $S`` took a running plan's logs)."""
+    repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
+    shim = tmp_path / "bin"
+    shim.mkdir()
+    (shim / "python").write_text("#!/bin/sh\nsleep 20\n")
+    (shim / "python").chmod(0o755)
+    env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PATH": f"{shim}:{os.environ['PATH']}",
+           "PLAN": "repro", "TASKS": "t", "RUN": "r0", "REPRO_TOTAL": "10", "CUDA_GRAPH": "false",
+           "UPDATE_GRAPH": "false", "WARP_CACHE_PATH": str(tmp_path / "warp")}
+    first = subprocess.Popen(["bash", "benchmarks/gpu_suite.sh", "start", "0"], env=env, cwd=repo,
+                             start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    groups = [first.pid]
+    try:
+        assert first.wait(timeout=60) == 0
+        plan = int((session / "plan.pid").read_text())
+        groups.append(plan)
+        assert os.getsid(plan) == plan  # the plan itself, leading its own session, not a process of the call
+        os.killpg(first.pid, 9)  # what the call's end does to the start's processes
+        time.sleep(0.5)
+        result = subprocess.run(["bash", "benchmarks/gpu_suite.sh", "start", "0"], check=False, env=env, cwd=repo,
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2 and f"a plan is still running in {session}" in result.stderr
+        assert int((session / "plan.pid").read_text()) == plan and (session / "repo" / "benchmarks").is_dir()
+    finally:
+        for group in groups:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(group, 9)
 
 
 def _run_with_python_shim(tmp_path: Path, script: str, **settings: str) -> Path:
