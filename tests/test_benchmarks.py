@@ -847,14 +847,20 @@ def test_gpu_suite_start_refuses_while_a_plan_runs(tmp_path):
     assert (session / "plan.pid").exists()
 
 
+def _python_shim(tmp_path: Path, script: str) -> Path:
+    """``tmp_path / "bin"`` holding a ``python`` that runs the shell line ``script``, to put first on ``PATH``."""
+    shim = tmp_path / "bin"
+    shim.mkdir(exist_ok=True)
+    (shim / "python").write_text(f"#!/bin/sh\n{script}\n")
+    (shim / "python").chmod(0o755)
+    return shim
+
+
 def test_gpu_suite_start_refuses_while_a_plan_runs_after_the_call_that_started_it_ended(tmp_path):
     """The device ends a call's process group when the call returns; the plan (its own session) runs on, and a start
     in a later call must still see it (on 2026-12-25 one did not, and its ``rm -rf $S`` took a running plan's logs)."""
     repo, session = _fake_suite_repo(tmp_path), tmp_path / "session"
-    shim = tmp_path / "bin"
-    shim.mkdir()
-    (shim / "python").write_text("#!/bin/sh\nsleep 20\n")
-    (shim / "python").chmod(0o755)
+    shim = _python_shim(tmp_path, "sleep 20")
     env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PATH": f"{shim}:{os.environ['PATH']}",
            "PLAN": "repro", "TASKS": "t", "RUN": "r0", "REPRO_TOTAL": "10", "CUDA_GRAPH": "false",
            "UPDATE_GRAPH": "false", "WARP_CACHE_PATH": str(tmp_path / "warp")}
@@ -881,10 +887,7 @@ def test_gpu_suite_start_refuses_while_a_plan_runs_after_the_call_that_started_i
 def _run_with_python_shim(tmp_path: Path, script: str, **settings: str) -> Path:
     """``gpu_suite.sh run`` with ``settings``, every ``python`` it calls replaced by the shell line ``script`` (other
     commands a test shims beforehand go in the same ``tmp_path / "bin"``); returns the session folder."""
-    shim = tmp_path / "bin"
-    shim.mkdir(exist_ok=True)
-    (shim / "python").write_text(f"#!/bin/sh\n{script}\n")
-    (shim / "python").chmod(0o755)
+    shim = _python_shim(tmp_path, script)
     session = tmp_path / "session"
     env = {**os.environ, "S": str(session), "OUT": str(tmp_path / "out"), "PATH": f"{shim}:{os.environ['PATH']}",
            **settings}
