@@ -23,15 +23,24 @@ second runs the first PPO update eagerly and the third captures it, so it needs 
 graph at every env step, the rest eager); it excludes ``--cuda-graph``, whose captured rollout replays them already.
 ``--physics FIELD=VALUE`` (repeatable) sets a ``PhysicsCfg`` field of the task's scene, e.g. ``iterations=10`` for
 the solver cap the runs before 2026-12-22 trained with, beside the default's figure on the same GPU.
+``--breakdown`` adds one eager rollout after the timed iterations with each phase of every step timed alone (the GPU
+waited for before and after it): ``breakdown_ms_per_step`` has the policy's ``act``, the env step's ``physics``
+(``sim.step()``) and the rest of it (``env_other``: actions, managers, resets), the storage's ``process_env_step``,
+the logger's and ``other`` (the NaN check, device moves), in ms a step; ``breakdown_rollout_ms_per_step`` is that
+rollout's whole time a step (more than the pipelined ``collect_s`` / 24, since no phase overlaps the next one's
+launches) and ``breakdown_done_fraction`` the share of env steps that ended an episode. It tells what a training
+rollout step adds to ``benchmarks/env.py``'s env step.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from typing import Any
 
 import torch
 import torch.distributed
@@ -58,6 +67,8 @@ def main(argv: list[str] | None = None) -> dict:
                         help="replay the env's managers as one CUDA graph each step (env.graph_managers; CUDA only)")
     parser.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
                         help="set a PhysicsCfg field of the task's scene (e.g. iterations=10)")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="time the phases of one more eager rollout (policy, physics, managers, storage, logger)")
     args = parser.parse_args(argv)
     if args.graph_managers and args.cuda_graph:
         parser.error("--graph-managers and --cuda-graph exclude each other: the captured rollout replays the managers")
@@ -99,6 +110,7 @@ def main(argv: list[str] | None = None) -> dict:
         _synchronize(device, runner.is_distributed)
         elapsed = time.perf_counter() - start
     collect_s, learn_s = (sum(times) / len(times) for times in zip(*runner.iteration_times, strict=True))
+    breakdown = rollout_breakdown(runner, env, device) if args.breakdown else {}
     steps = ranks.world_size * args.num_envs * train_cfg["num_steps_per_env"] * args.iterations
     result = {
         "benchmark": "train",
@@ -124,11 +136,79 @@ def main(argv: list[str] | None = None) -> dict:
         if device.startswith("cuda")
         else 0.0,
         "gpu_used_gb": _gpu_used_gb(device),
+        **breakdown,
     }
     if ranks.rank == 0:
         print(json.dumps(result), flush=True)
         print(f"train benchmark: {result['env_steps_per_s']} env-steps/s", file=sys.stderr)
     return result
+
+
+def rollout_breakdown(runner: Any, env: Any, device: str) -> dict[str, Any]:
+    """One eager rollout of ``runner`` (``TacLocoRunner``) with each phase of every step timed alone; the
+    ``--breakdown`` keys of the module docstring. The storage is cleared after it, as an update would."""
+    phases = {
+        "policy": (runner.alg, "act"),
+        "env_step": (env, "step"),
+        "physics": (env.sim, "step"),
+        "storage": (runner.alg, "process_env_step"),
+        "logger": (runner.logger, "process_env_step"),
+    }
+    steps = runner.cfg["num_steps_per_env"]
+    with torch.inference_mode(), timed_calls(phases, device) as seconds:
+        obs = env.get_observations().to(runner.device)
+        _synchronize(device, False)
+        start = time.perf_counter()
+        runner._rollout(obs, runner.cfg.get("check_for_nan", True))
+        _synchronize(device, False)
+        rollout_s = time.perf_counter() - start
+        done_fraction = runner.alg.storage.dones[:steps].float().mean().item()
+    runner.alg.storage.clear()
+    top_level = seconds["policy"] + seconds["env_step"] + seconds["storage"] + seconds["logger"]
+    per_step = {
+        "policy": seconds["policy"],
+        "physics": seconds["physics"],
+        "env_other": seconds["env_step"] - seconds["physics"],
+        "storage": seconds["storage"],
+        "logger": seconds["logger"],
+        "other": rollout_s - top_level,
+    }
+    return {
+        "breakdown_ms_per_step": {phase: round(1e3 * value / steps, 3) for phase, value in per_step.items()},
+        "breakdown_rollout_ms_per_step": round(1e3 * rollout_s / steps, 3),
+        "breakdown_done_fraction": round(done_fraction, 4),
+    }
+
+
+@contextlib.contextmanager
+def timed_calls(methods: dict[str, tuple[object, str]], device: str) -> Iterator[dict[str, float]]:
+    """Within the block, each ``(owner, name)`` method of ``methods`` waits for the GPU before and after every call
+    and adds the call's seconds to the yielded dict under its phase; nested phases count inside their callers.
+    The owners' own attributes are restored afterwards (an instance attribute shadows the class's method)."""
+    seconds = dict.fromkeys(methods, 0.0)
+    saved = [(owner, name, vars(owner).get(name)) for owner, name in methods.values()]
+    for phase, (owner, name) in methods.items():
+        setattr(owner, name, _timed(getattr(owner, name), phase, seconds, device))
+    try:
+        yield seconds
+    finally:
+        for owner, name, shadowed in saved:
+            if shadowed is None:
+                delattr(owner, name)
+            else:
+                setattr(owner, name, shadowed)
+
+
+def _timed(method: Callable[..., Any], phase: str, seconds: dict[str, float], device: str) -> Callable[..., Any]:
+    def call(*args: Any, **kwargs: Any) -> Any:
+        _synchronize(device, False)
+        start = time.perf_counter()
+        result = method(*args, **kwargs)
+        _synchronize(device, False)
+        seconds[phase] += time.perf_counter() - start
+        return result
+
+    return call
 
 
 def _env_edits(

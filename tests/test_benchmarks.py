@@ -152,10 +152,11 @@ def test_env_benchmark_op_census_lists_the_top_functions(capsys):
 
 
 def _train_benchmark_rank(rank: int) -> dict:
-    return load("train").main(["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu"])
+    argv = ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu", "--breakdown"]
+    return load("train").main(argv)
 
 
-def test_train_benchmark_counts_every_ranks_steps(tmp_path) -> None:
+def test_train_benchmark_counts_every_ranks_steps_and_breaks_a_rollout_down(tmp_path) -> None:
     results = spawn_ranks(_train_benchmark_rank, 2, tmp_path)
     assert [result["world_size"] for result in results] == [2, 2]
     first = results[0]
@@ -164,6 +165,31 @@ def test_train_benchmark_counts_every_ranks_steps(tmp_path) -> None:
     rate, seconds = first["env_steps_per_s"], first["iteration_s"] * first["iterations"]
     rounding = 0.05 * seconds + rate * 0.5e-4 * first["iterations"]
     assert abs(rate * seconds - steps_of_all_ranks) <= rounding + 1e-6 * steps_of_all_ranks
+    phases = first["breakdown_ms_per_step"]
+    assert list(phases) == ["policy", "physics", "env_other", "storage", "logger", "other"]
+    assert phases["policy"] > 0 and phases["physics"] > 0 and phases["env_other"] > 0 and phases["storage"] > 0
+    assert min(phases.values()) >= 0  # disjoint spans inside the timed rollout; "other" is what they leave
+    assert sum(phases.values()) == pytest.approx(first["breakdown_rollout_ms_per_step"], abs=0.01)
+    assert 0.0 <= first["breakdown_done_fraction"] <= 1.0
+
+
+def test_train_benchmark_timed_calls_nest_and_restore_the_methods() -> None:
+    class Owner:
+        def outer(self) -> int:
+            return self.inner() + 1
+
+        def inner(self) -> int:
+            time.sleep(0.01)
+            return 1
+
+    owner, other = Owner(), Owner()
+    own_inner = other.inner
+    other.inner = own_inner  # an instance attribute the block shadows and must give back
+    with load("train").timed_calls({"outer": (owner, "outer"), "inner": (owner, "inner"),
+                                    "other": (other, "inner")}, "cpu") as seconds:
+        assert owner.outer() == 2 and other.inner() == 1
+    assert seconds["outer"] >= seconds["inner"] >= 0.01 and seconds["other"] >= 0.01
+    assert "outer" not in vars(owner) and "inner" not in vars(owner) and vars(other)["inner"] == own_inner
 
 
 def test_soak_stops_on_its_time_budget_with_the_counts_so_far(capsys):
