@@ -185,6 +185,9 @@ def timed_calls(methods: dict[str, tuple[object, str]], device: str) -> Iterator
     """Within the block, each ``(owner, name)`` method of ``methods`` waits for the GPU before and after every call
     and adds the call's seconds to the yielded dict under its phase; nested phases count inside their callers.
     The owners' own attributes are restored afterwards (an instance attribute shadows the class's method)."""
+    targets = [(id(owner), name) for owner, name in methods.values()]
+    if len(set(targets)) < len(targets):
+        raise ValueError(f"timed_calls: each (owner, method) may be timed under one phase only, got {list(methods)}")
     seconds = dict.fromkeys(methods, 0.0)
     saved = [(owner, name, vars(owner).get(name)) for owner, name in methods.values()]
     for phase, (owner, name) in methods.items():

@@ -190,6 +190,10 @@ def test_train_benchmark_timed_calls_nest_and_restore_the_methods() -> None:
         assert owner.outer() == 2 and other.inner() == 1
     assert seconds["outer"] >= seconds["inner"] >= 0.01 and seconds["other"] >= 0.01
     assert "outer" not in vars(owner) and "inner" not in vars(owner) and vars(other)["inner"] == own_inner
+    with pytest.raises(ValueError, match="one phase only"), load("train").timed_calls(
+        {"a": (owner, "inner"), "b": (owner, "inner")}, "cpu"
+    ):
+        pass
 
 
 def test_soak_stops_on_its_time_budget_with_the_counts_so_far(capsys):
