@@ -576,6 +576,25 @@ wait_for() {  # wait_for SECONDS: until the plan is done or SECONDS pass, collec
   [ -f "$S/plan.done" ] && echo "plan done"
 }
 
+read_text() {  # read_text FILE: its text, a .gz decompressed
+  case $1 in *.gz) gzip -dc "$1" ;; *) cat "$1" ;; esac
+}
+
+drop_superseded() {  # drop_superseded NEW OLD...: remove each OLD whose non-empty text begins NEW's text
+  # A collect brings back the whole console log, plan log and results of a step so far, so an earlier collect of the
+  # same step is a prefix of the later one: only the later one is kept. Another step's files differ from the start.
+  local new=$1 old size
+  shift
+  for old in "$@"; do
+    [ -f "$old" ] && [ "$old" != "$new" ] || continue
+    size=$(read_text "$old" | wc -c)
+    if [ "$size" -gt 0 ] && cmp -s <(read_text "$old") <(read_text "$new" | head -c "$size"); then
+      rm -f "$old" && echo "$old: an earlier collect of $(basename "$new"), dropped"
+    fi
+  done
+  return 0
+}
+
 unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/, the kernel cache, results, evaluations
   local from=$1 tar task run_dir tmp stamp ckpt
   stamp=$(date +%Y%m%d_%H%M%S)
@@ -589,6 +608,8 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
     [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log" \
       && gzip -9 "$tmp/train_stdout_$stamp.log"
     cp -r "$tmp"/. "$run_dir"/ && rm -rf "$tmp"
+    [ -f "$run_dir/train_stdout_$stamp.log.gz" ] \
+      && drop_superseded "$run_dir/train_stdout_$stamp.log.gz" "$run_dir"/train_stdout_*.log.gz
     ckpt=$(ls "$from" | grep -E "^${task}_model_[0-9]+\.pt(\.part\.aa)?$" | head -1)
     if [ -n "$ckpt" ]; then  # the run's one checkpoint, replaced only by one that loads (a part may be missing)
       ckpt=${ckpt%.part.aa}
@@ -611,8 +632,14 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
     find "results/$RUN" -name summary.json -exec gzip -9 -f {} +
   fi
   mkdir -p benchmarks/results
-  [ -f "$from/results.jsonl" ] && cp "$from/results.jsonl" "benchmarks/results/${RUN}_$stamp.jsonl"
-  [ -f "$from/log.txt" ] && cp "$from/log.txt" "benchmarks/results/${RUN}_$stamp.log"
+  if [ -f "$from/results.jsonl" ]; then
+    cp "$from/results.jsonl" "benchmarks/results/${RUN}_$stamp.jsonl"
+    drop_superseded "benchmarks/results/${RUN}_$stamp.jsonl" benchmarks/results/"${RUN}"_*.jsonl
+  fi
+  if [ -f "$from/log.txt" ]; then
+    cp "$from/log.txt" "benchmarks/results/${RUN}_$stamp.log"
+    drop_superseded "benchmarks/results/${RUN}_$stamp.log" benchmarks/results/"${RUN}"_*.log
+  fi
   return 0
 }
 

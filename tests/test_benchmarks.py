@@ -430,6 +430,39 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
     assert gzip.decompress(summary.read_bytes()) == b'{"episodes": 8000}'
 
 
+def test_gpu_suite_unpack_keeps_only_the_latest_collect_of_a_step(tmp_path):
+    repo, staged = tmp_path / "repo", tmp_path / "staged"
+    run_dir, results = repo / "runs" / "tac_loco" / "r0", repo / "benchmarks" / "results"
+    run_dir.mkdir(parents=True)
+    results.mkdir(parents=True)
+    (run_dir / "train_stdout_20261201_000000.log.gz").write_bytes(gzip.compress(b"another segment\n"))
+    (results / "r0_20261201_000000.log").write_text("== another plan\n")
+
+    def collect(index: int, console: str, plan_log: str) -> subprocess.CompletedProcess:
+        files_at = tmp_path / f"files{index}"
+        staged.mkdir(exist_ok=True)
+        (staged / "train_stdout.log").write_text(console)
+        files_at.mkdir()
+        subprocess.run(["tar", "-cf", str(files_at / "tac_loco.tar"), "-C", str(staged), "."], check=True)
+        (files_at / "log.txt").write_text(plan_log)
+        (files_at / "results.jsonl").write_text(plan_log.replace("==", '{"step": 1}'))
+        time.sleep(1.05)  # the stamp is the second of the unpack
+        return subprocess.run(["bash", str(BENCHMARKS / "gpu_suite.sh"), "unpack", str(files_at)], check=True,
+                              cwd=repo, capture_output=True, text=True,
+                              env={**os.environ, "RUN": "r0", "S": str(tmp_path / "s"), "OUT": str(tmp_path / "o")})
+
+    collect(1, "iteration 1\n", "== train\n")
+    second = collect(2, "iteration 1\niteration 2\n", "== train\n== eval\n")
+    logs = sorted(run_dir.glob("train_stdout_*.log.gz"))
+    assert [gzip.decompress(path.read_bytes()).decode() for path in logs] == [
+        "another segment\n", "iteration 1\niteration 2\n"
+    ]
+    assert sorted(path.read_text() for path in results.glob("r0_*.log")) == ["== another plan\n",
+                                                                             "== train\n== eval\n"]
+    assert len(list(results.glob("r0_*.jsonl"))) == 1
+    assert "an earlier collect of train_stdout_" in second.stdout
+
+
 def test_gpu_suite_unpack_keeps_the_run_checkpoint_when_a_part_did_not_come_back(tmp_path):
     files_at, repo = tmp_path / "files", tmp_path / "repo"
     files_at.mkdir()
