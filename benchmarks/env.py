@@ -21,7 +21,9 @@ With ``--graph-managers`` (CUDA only), ``managers_graph_env_steps_per_s`` times 
 Warp graph (its first step eager, its second the capture, both in the warm-up), after the eager loops and before the
 whole-step replay; ``managers_graph_physics_share`` as above. Where the whole-step replay is slower than the eager step
 (the tactile task on an H200: docs/benchmarks.md, "CUDA graphs"), this tells whether the managers' launches or the
-physics inside the torch graph cost it.
+physics inside the torch graph cost it. With ``--compile-managers`` too, that graph records the compiled managers
+(``managers_graph_compiled`` true): their fewer, fused kernels without their launch costs, and the physics in its
+own Warp graph, which no other line combines.
 With ``--compile-managers``, ``compiled_env_steps_per_s`` times the env step again after ``torch.compile`` of the
 termination, reward and observation managers (``tac_loco.envs.compiled_managers``), in the same process after the
 eager loops (``compile_s``: the warm-up that compiles them; ``compiled_physics_share`` as above); a replayed graph,
@@ -235,6 +237,7 @@ def main(argv: list[str] | None = None) -> dict:
     if args.graph_managers:
         result["managers_graph_env_steps_per_s"] = round(args.steps * args.num_envs / managers_graph_s)
         result["managers_graph_physics_share"] = round(physics_s / managers_graph_s, 4)
+        result["managers_graph_compiled"] = args.compile_managers
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

@@ -26,6 +26,12 @@ def managers_graph(cfg) -> None:
     cfg.graph_managers = True
 
 
+def compiled_managers_graph(cfg) -> None:
+    """``env.graph_managers=true`` with ``env.compile_managers=true``: the graph records the compiled managers."""
+    cfg.graph_managers = True
+    cfg.compile_managers = True
+
+
 def test_rebound_tensors_are_copied_back_into_the_captured_ones():
     holder = {"buffer": torch.zeros(3), "groups": TensorDict({"policy": torch.zeros(2, 1)}, batch_size=[2]),
               "history": [torch.zeros(2)], "kept": torch.ones(1)}
@@ -234,11 +240,12 @@ def test_a_snapshot_leaves_the_managers_graph_setting_out():
 
 
 @needs_cuda
-def test_the_managers_graph_matches_the_eager_step_and_a_reset_drops_it():
-    """The post-physics managers replayed as their own graph, the physics as its Warp graph in between, against an
-    eager env built alike: the same drift bound as the whole-step replay above."""
+@pytest.mark.parametrize("edit", [managers_graph, compiled_managers_graph], ids=["eager_managers", "compiled"])
+def test_the_managers_graph_matches_the_eager_step_and_a_reset_drops_it(edit):
+    """The post-physics managers (as written, or compiled) replayed as their own graph, the physics as its Warp graph
+    in between, against an eager env built alike: the same drift bound as the whole-step replay above."""
     eager = make_task_env(TASK, 16, "cuda:0", seed=0)
-    replayed = make_task_env(TASK, 16, "cuda:0", seed=0, cfg_transform=managers_graph)
+    replayed = make_task_env(TASK, 16, "cuda:0", seed=0, cfg_transform=edit)
     actions = 0.3 * torch.randn(16, eager.num_actions, device="cuda:0", generator=torch.Generator("cuda:0"))
     outputs = {}
     for name, env in (("eager", eager), ("replayed", replayed)):
