@@ -6,7 +6,7 @@ import torch
 import torch._dynamo
 import warp as wp
 
-from tac_loco.envs.compiled_managers import COMPILED_MANAGERS
+from tac_loco.envs.compiled_managers import COMPILED_MANAGERS, COMPILED_WARMUP_STEPS
 from tac_loco.launch import make_task_env
 
 TASK = "TacLoco-Go2-WX250s-Tactile-v0"
@@ -38,6 +38,7 @@ def test_a_compiled_env_steps_like_the_eager_one_and_compiles_once(device):
     eager, compiled = _env(device, False), _env(device, True)
     for name in COMPILED_MANAGERS:
         assert getattr(compiled, name).compute is not getattr(eager, name).compute
+    assert (eager.managers_graph_warmup_steps, compiled.managers_graph_warmup_steps) == (1, COMPILED_WARMUP_STEPS)
     generator = torch.Generator().manual_seed(1)
     rng = _rng_state(device)
     graphs_after_warmup = None
@@ -51,7 +52,8 @@ def test_a_compiled_env_steps_like_the_eager_one_and_compiles_once(device):
         for group, expected in obs_e.items():
             torch.testing.assert_close(obs_c[group], expected, rtol=1e-5, atol=1e-5, msg=f"step {step}: {group}")
         rng = rng_e
-        if step == 2:  # the first steps fill lazily built lookups (joint columns), which may recompile once
+        if step == COMPILED_WARMUP_STEPS - 1:  # the first steps fill lazily built lookups (joint columns), which
+            # may recompile once
             graphs_after_warmup = torch._dynamo.utils.counters["stats"]["unique_graphs"]
     assert graphs_after_warmup >= len(COMPILED_MANAGERS)
     assert torch._dynamo.utils.counters["stats"]["unique_graphs"] == graphs_after_warmup, "recompiled after warm-up"

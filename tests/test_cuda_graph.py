@@ -198,24 +198,27 @@ class EagerGraph:
         return self.fn()
 
 
-def test_the_managers_graph_is_made_after_one_eager_step_used_after_and_dropped_by_a_reset(monkeypatch):
+@pytest.mark.parametrize("warmup", [1, 3])  # the default, and compile_managers' COMPILED_WARMUP_STEPS
+def test_the_managers_graph_is_made_after_its_eager_steps_used_after_and_dropped_by_a_reset(monkeypatch, warmup):
     monkeypatch.setattr("tac_loco.envs.manager_based_rl_env.CapturedGraph", EagerGraph)
     monkeypatch.setattr(EagerGraph, "made", [])
     eager, graphed = (make_task_env(TASK, 2, "cpu", seed=0) for _ in range(2))
     graphed.graph_managers = True
+    graphed.managers_graph_warmup_steps = warmup
     actions = 0.3 * torch.randn(2, eager.num_actions, generator=torch.Generator().manual_seed(0))
     torch.manual_seed(1)  # each env from the same generator state: their terms draw from the global one
-    eager_steps = [eager.step(actions) for _ in range(4)]
+    eager_steps = [eager.step(actions) for _ in range(5)]
     torch.manual_seed(1)
     for step, eager_out in enumerate(eager_steps):
         out = graphed.step(actions)
-        assert len(EagerGraph.made) == 1 and EagerGraph.made[0].calls == step
+        made = step + 1 >= warmup  # made by the last eager step, replayed from the next one on
+        assert len(EagerGraph.made) == made and (not made or EagerGraph.made[0].calls == step + 1 - warmup)
         for group, value in eager_out[0].items():
             assert torch.equal(out[0][group], value), (step, group)
         assert torch.equal(out[1], eager_out[1]) and torch.equal(out[2], eager_out[2])
     out[3]["log"].clear()
     assert graphed.extras["log"], "a caller's edit of the returned extras must not reach the env's"
-    assert graphed.common_step_counter == int(graphed.step_count) == 4
+    assert graphed.common_step_counter == int(graphed.step_count) == 5
     graphed.reset()
     assert graphed._managers_graph is None
     graphed.step(actions)

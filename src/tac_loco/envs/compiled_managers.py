@@ -23,6 +23,9 @@ if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 COMPILED_MANAGERS = ("termination_manager", "reward_manager", "observation_manager")
+COMPILED_WARMUP_STEPS = 3
+"""Env steps after which the compiled managers compile no more graphs (``tests/test_compiled_managers.py``): the
+first steps fill lazily built lookups, which may recompile once. The managers' CUDA graph captures only after them."""
 """The env attributes whose ``compute`` is compiled, in step order."""
 ENTERED_WITH_EMPTY_CACHE = ("observation_manager",)
 """Those whose entry state of ``env.state_cache`` varies from step to step (``_from_empty_state_cache``). The
@@ -42,6 +45,7 @@ def compile_managers(env: ManagerBasedRlEnv) -> None:
         manager = getattr(env, name)
         compiled = torch.compile(manager.compute, dynamic=False)
         manager.compute = _from_empty_state_cache(env, compiled) if name in ENTERED_WITH_EMPTY_CACHE else compiled
+    env.managers_graph_warmup_steps = max(env.managers_graph_warmup_steps, COMPILED_WARMUP_STEPS)
 
 
 def _from_empty_state_cache(env: ManagerBasedRlEnv, compute: Callable[..., Any]) -> Callable[..., Any]:

@@ -43,10 +43,11 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
     6. observations, cached for ``get_observations``.
 
     The managers' graph (``graph_managers``, CUDA only): steps 3-6 launch several hundred small torch kernels, which
-    the host issues one by one. With it they are captured once as a CUDA graph at the second step (the first runs
-    them eagerly, loading every kernel) and replayed from then on, while step 2 keeps the simulation's own Warp
-    graph; a whole-step capture instead records the physics' kernels into the torch graph as well. A reset outside
-    ``step`` (``reset``, ``_reset_idx``) runs eagerly and drops the graph, so the next step captures it again.
+    the host issues one by one. With it they are captured once as a CUDA graph after ``managers_graph_warmup_steps``
+    eager steps (one, which loads every kernel; three with compiled managers) and replayed from then on, while step 2
+    keeps the simulation's own Warp graph; a whole-step capture instead records the physics' kernels into the torch
+    graph as well. A reset outside ``step`` (``reset``, ``_reset_idx``) runs eagerly and drops the graph, so the next
+    step captures it again.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": []}  # type: ignore[misc]  # gymnasium.Env's is not a ClassVar
@@ -84,6 +85,11 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         """Whether ``step`` replays its post-physics part as a CUDA graph (``cfg.graph_managers``; see the class
         docstring). Like ``host_checks`` a device policy, not state: snapshots leave it out."""
         self._managers_graph: CapturedGraph | None = None
+        self.managers_graph_warmup_steps: int = 1
+        """Eager steps of the managers before their graph is first captured: the first loads every kernel;
+        ``compile_managers`` sets 3, since compiled managers may recompile in their first two steps and a compile
+        cannot run inside a capture."""
+        self._eager_managers_steps = 0
         self.extras: dict[str, Any] = {"log": {}, "log_counts": {}}
         self.state_cache: dict[str, Any] = {}
         """Quantities derived from the simulation state that several terms read (e.g. base-frame velocities),
@@ -197,7 +203,9 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
             )
         if self._managers_graph is None:
             outputs = self._after_physics()
-            self._managers_graph = CapturedGraph(self._after_physics, self.device, self.graph_state_roots)
+            self._eager_managers_steps += 1
+            if self._eager_managers_steps >= self.managers_graph_warmup_steps:
+                self._managers_graph = CapturedGraph(self._after_physics, self.device, self.graph_state_roots)
             return outputs
         obs, reward, dones, extras = self._managers_graph()
         self.state_cache.clear()  # entries memoised while capturing; a replay ran no Python to refresh them
