@@ -23,10 +23,10 @@ if TYPE_CHECKING:
     from tac_loco.envs.manager_based_rl_env import ManagerBasedRlEnv
 
 COMPILED_MANAGERS = ("termination_manager", "reward_manager", "observation_manager")
+"""The env attributes whose ``compute`` is compiled, in step order."""
 COMPILED_WARMUP_STEPS = 3
 """Env steps after which the compiled managers compile no more graphs (``tests/test_compiled_managers.py``): the
 first steps fill lazily built lookups, which may recompile once. The managers' CUDA graph captures only after them."""
-"""The env attributes whose ``compute`` is compiled, in step order."""
 ENTERED_WITH_EMPTY_CACHE = ("observation_manager",)
 """Those whose entry state of ``env.state_cache`` varies from step to step (``_from_empty_state_cache``). The
 terminations always follow the physics step's emptying of it and the rewards the terminations, so each of them

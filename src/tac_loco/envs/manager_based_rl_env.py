@@ -87,8 +87,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self._managers_graph: CapturedGraph | None = None
         self.managers_graph_warmup_steps: int = 1
         """Eager steps of the managers before their graph is first captured: the first loads every kernel;
-        ``compile_managers`` sets 3, since compiled managers may recompile in their first two steps and a compile
-        cannot run inside a capture."""
+        ``compile_managers`` sets 3, since compiled managers may still compile in their first three steps and a
+        compile cannot run inside a capture."""
         self._eager_managers_steps = 0
         self.extras: dict[str, Any] = {"log": {}, "log_counts": {}}
         self.state_cache: dict[str, Any] = {}
