@@ -162,7 +162,7 @@ def rollout_breakdown(runner: Any, env: Any, device: str) -> dict[str, Any]:
         runner._rollout(obs, runner.cfg.get("check_for_nan", True))
         _synchronize(device, False)
         rollout_s = time.perf_counter() - start
-        done_fraction = runner.alg.storage.dones[:steps].float().mean().item()
+        done_fraction = runner.alg.storage.dones.float().mean().item()  # (steps, N, 1): this rollout's
     runner.alg.storage.clear()
     top_level = seconds["policy"] + seconds["env_step"] + seconds["storage"] + seconds["logger"]
     per_step = {

@@ -52,8 +52,7 @@ def test_a_compiled_env_steps_like_the_eager_one_and_compiles_once(device):
         for group, expected in obs_e.items():
             torch.testing.assert_close(obs_c[group], expected, rtol=1e-5, atol=1e-5, msg=f"step {step}: {group}")
         rng = rng_e
-        if step == COMPILED_WARMUP_STEPS - 1:  # the first steps fill lazily built lookups (joint columns), which
-            # may recompile once
+        if step == COMPILED_WARMUP_STEPS - 1:  # the first steps fill lazy lookups (joint columns): one recompile
             graphs_after_warmup = torch._dynamo.utils.counters["stats"]["unique_graphs"]
     assert graphs_after_warmup >= len(COMPILED_MANAGERS)
     assert torch._dynamo.utils.counters["stats"]["unique_graphs"] == graphs_after_warmup, "recompiled after warm-up"

@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 from tensordict import TensorDict
 
 from tac_loco.envs import rl_cfg, snapshot
+from tac_loco.envs.compiled_managers import COMPILED_WARMUP_STEPS
 from tac_loco.launch import make_task_env
 from tac_loco.managers import TermCfgError
 from tac_loco.rl.runner import TacLocoRunner
@@ -198,7 +199,7 @@ class EagerGraph:
         return self.fn()
 
 
-@pytest.mark.parametrize("warmup", [1, 3])  # the default, and compile_managers' COMPILED_WARMUP_STEPS
+@pytest.mark.parametrize("warmup", [1, COMPILED_WARMUP_STEPS])  # the default, and compile_managers'
 def test_the_managers_graph_is_made_after_its_eager_steps_used_after_and_dropped_by_a_reset(monkeypatch, warmup):
     monkeypatch.setattr("tac_loco.envs.manager_based_rl_env.CapturedGraph", EagerGraph)
     monkeypatch.setattr(EagerGraph, "made", [])
