@@ -11,6 +11,10 @@ counted at their caller. Each one stops the host from queueing work ahead of the
 ``torch_ops_per_step`` counts the torch ops one env step dispatches that launch a kernel (views and bare allocations
 left out), on the masked reset path that CUDA always takes: on the GPU the managers' time grows with this count
 (4.3-4.7 us an op on an H100 at 4096 envs, docs/benchmarks.md), so it is measured on the CPU too.
+``host_ms_per_step`` and ``synced_ms_per_step`` time single eager steps, each from a drained queue: until the call
+returns (the host's launches) and until the GPU has run them (medians). Close together, the host's launches set the
+step's pace and a graph of the launches should pay; far apart, the GPU's work does. With ``--graph-managers`` the
+same pair is reported for that step (``managers_graph_host_ms_per_step``, ``managers_graph_synced_ms_per_step``).
 ``--op-census TOP`` adds ``torch_ops_by_function``: the TOP ``file:function`` of ``tac_loco`` that dispatch the most
 of those ops (the innermost frame of each), the map of where fusing kernels would pay.
 With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
@@ -41,6 +45,7 @@ import argparse
 import collections
 import faulthandler
 import json
+import statistics
 import sys
 import time
 import traceback
@@ -69,6 +74,20 @@ def _timed(function: Callable[[], object], steps: int, device: str) -> float:
         function()
     _synchronize(device)
     return time.perf_counter() - start
+
+
+def _paced_ms(function: Callable[[], object], steps: int, device: str) -> tuple[float, float]:
+    """Median ms of ``steps`` single calls, each from a drained queue: until the call returns, and until the device
+    has run what it queued. On the CPU the two agree; on a GPU their gap is the work the host got ahead of."""
+    returned, finished = [], []
+    for _ in range(steps):
+        _synchronize(device)
+        start = time.perf_counter()
+        function()
+        returned.append(time.perf_counter() - start)
+        _synchronize(device)
+        finished.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(returned), 1e3 * statistics.median(finished)
 
 
 def _synchronize(device: str) -> None:
@@ -192,6 +211,7 @@ def main(argv: list[str] | None = None) -> dict:
         phase("eager env steps")
         _timed(lambda: env.step(actions), args.warmup, args.device)
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
+        host_ms, synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
         phase("physics steps")
         physics_s = _timed(env.sim.step, args.steps, args.device)
         phase("host syncs and op count")
@@ -207,6 +227,7 @@ def main(argv: list[str] | None = None) -> dict:
             env.graph_managers = True
             _timed(lambda: env.step(actions), args.warmup, args.device)
             managers_graph_s = _timed(lambda: env.step(actions), args.steps, args.device)
+            graph_host_ms, graph_synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
             env.graph_managers = False  # the whole-step capture below records the managers itself
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             phase("whole-step graph")
@@ -225,6 +246,8 @@ def main(argv: list[str] | None = None) -> dict:
         "physics_env_steps_per_s": round(args.steps * args.num_envs / physics_s),
         "manager_overhead": round(env_s / physics_s - 1.0, 4),
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
+        "host_ms_per_step": round(host_ms, 3),
+        "synced_ms_per_step": round(synced_ms, 3),
         "host_syncs": syncs,
         "torch_ops_per_step": ops.count,
     }
@@ -238,6 +261,8 @@ def main(argv: list[str] | None = None) -> dict:
         result["managers_graph_env_steps_per_s"] = round(args.steps * args.num_envs / managers_graph_s)
         result["managers_graph_physics_share"] = round(physics_s / managers_graph_s, 4)
         result["managers_graph_compiled"] = args.compile_managers
+        result["managers_graph_host_ms_per_step"] = round(graph_host_ms, 3)
+        result["managers_graph_synced_ms_per_step"] = round(graph_synced_ms, 3)
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

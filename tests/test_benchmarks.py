@@ -151,6 +151,22 @@ def test_env_benchmark_op_census_lists_the_top_functions(capsys):
     assert sum(top.values()) <= result["torch_ops_per_step"]
 
 
+def test_env_benchmark_paced_steps_tell_the_hosts_time_from_the_devices(monkeypatch):
+    env_benchmark = load("env")
+    device_work_s = 0.02  # a drain that waits for 20 ms of queued work
+    monkeypatch.setattr(env_benchmark, "_synchronize", lambda device: time.sleep(device_work_s))
+    calls = []
+    host_ms, synced_ms = env_benchmark._paced_ms(lambda: calls.append(time.sleep(0.005)), 3, "cuda:0")
+    assert len(calls) == 3
+    assert 5.0 <= host_ms < 5.0 + 1e3 * device_work_s
+    assert synced_ms - host_ms >= 1e3 * device_work_s
+
+
+def test_env_benchmark_reports_the_eager_steps_host_and_synced_times():
+    result = load("env").main(["--num-envs", "2", "--steps", "2", "--warmup", "1", "--device", "cpu"])
+    assert 0.0 < result["host_ms_per_step"] <= result["synced_ms_per_step"]
+
+
 def _train_benchmark_rank(rank: int) -> dict:
     argv = ["--num-envs", "2", "--iterations", "1", "--warmup", "0", "--device", "cpu", "--breakdown"]
     return load("train").main(argv)
