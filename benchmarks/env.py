@@ -78,7 +78,7 @@ def _timed(function: Callable[[], object], steps: int, device: str) -> float:
 
 def _paced_ms(function: Callable[[], object], steps: int, device: str) -> tuple[float, float]:
     """Median ms of ``steps`` single calls, each from a drained queue: until the call returns, and until the device
-    has run what it queued. On the CPU the two agree; on a GPU their gap is the work the host got ahead of."""
+    has run what it queued. On the CPU the two agree; on a GPU their gap is the work still queued when it returned."""
     returned, finished = [], []
     for _ in range(steps):
         _synchronize(device)
