@@ -44,7 +44,7 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
 
     The managers' graph (``graph_managers``, CUDA only): steps 3-6 launch several hundred small torch kernels, which
     the host issues one by one. With it they are captured once as a CUDA graph after ``managers_graph_warmup_steps``
-    eager steps (one, which loads every kernel; three with compiled managers) and replayed from then on, while step 2
+    eager steps (one, which loads every kernel; more with compiled managers) and replayed from then on, while step 2
     keeps the simulation's own Warp graph; a whole-step capture instead records the physics' kernels into the torch
     graph as well. A reset outside ``step`` (``reset``, ``_reset_idx``) runs eagerly and drops the graph, so the next
     step captures it again.
@@ -87,8 +87,8 @@ class ManagerBasedRlEnv(VecEnv, gymnasium.Env):
         self._managers_graph: CapturedGraph | None = None
         self.managers_graph_warmup_steps: int = 1
         """Eager steps of the managers before their graph is first captured: the first loads every kernel;
-        ``compile_managers`` sets 3, since compiled managers may still compile in their first three steps and a
-        compile cannot run inside a capture."""
+        ``compile_managers`` raises it to its ``COMPILED_WARMUP_STEPS``, since compiled managers may still compile in
+        their first steps and a compile cannot run inside a capture."""
         self._eager_managers_steps = 0
         self.extras: dict[str, Any] = {"log": {}, "log_counts": {}}
         self.state_cache: dict[str, Any] = {}
