@@ -71,7 +71,8 @@
 # rollout's; where the managers' time goes, why the compiled step was slower on an H200, whether the physics runs
 # slower inside the env's graph, and what the policy side adds to a rollout step; env_physics: the physics alone of
 # the env's simulation after warm-up steps; conditional (not in the default): whether the profiles record the kernels
-# inside a wp.capture_while loop (the node MuJoCo Warp's solver iterates in). PROFILES (default "eager compiled graph
+# inside a wp.capture_while loop (the node MuJoCo Warp's solver iterates in); managers (not in the default): the env
+# step with env.graph_managers. PROFILES (default "eager compiled graph
 # physics env_physics rollout") picks them, PROFILE_ENVS (default 4096) sets their env count.
 # PLAN=update: train.cuda_graph_update (the PPO update replayed as one CUDA graph): its CUDA test, then graphed
 # training at 4096 envs without and with it (and with TF32 too), and with it at 16384; when its test and the graphed
@@ -249,6 +250,7 @@ profiles() {  # the env step's kernels eager / compiled / replayed, the physics 
       eager) step profile_env_eager 300 $profile --env ;;
       compiled) step profile_env_compiled 420 $profile --env --compile-managers ;;
       graph) step profile_env_graph 300 $profile --env --cuda-graph ;;
+      managers) step profile_env_managers 300 $profile --env --graph-managers ;;
       physics) step profile_physics 300 $profile ;;
       env_physics) step profile_env_physics 300 $profile --env --env-physics ;;
       rollout) step profile_rollout 300 $profile --rollout --steps 5 ;;
@@ -654,7 +656,7 @@ check_plans() {  # every word of PLAN names a plan, or the start fails at once n
       *) echo "PLAN: unknown plan '$name'; allowed: $PLANS (several run in order: PLAN=\"bench repro\")" >&2; return 2 ;;
     esac
   done
-  check_words PROFILES "$PROFILES" "eager compiled graph physics env_physics rollout conditional" \
+  check_words PROFILES "$PROFILES" "eager compiled graph managers physics env_physics rollout conditional" \
     && check_words UPDATE_BENCH "$UPDATE_BENCH" "base tf32 16384 tf32_16384 cap10" && check_words EVAL_BASE "$EVAL_BASE" "0 1" \
     && check_profile_envs && check_repro_total && check_sweep && check_solver_sweep && check_eval_physics && check_scaling && check_latent && graph_override > /dev/null && update_override > /dev/null
 }

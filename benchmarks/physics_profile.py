@@ -2,7 +2,7 @@
 
     python benchmarks/physics_profile.py --num-envs 4096 --device cuda:0 --steps 20
     python benchmarks/physics_profile.py --env --num-envs 4096 --device cuda:0 --steps 20 [--cuda-graph]
-        [--compile-managers | --env-physics]
+        [--compile-managers | --env-physics | --graph-managers]
     python benchmarks/physics_profile.py --rollout --num-envs 4096 --device cuda:0 --steps 5
     python benchmarks/physics_profile.py --conditional-probe 10 --device cuda:0 --steps 20
 
@@ -18,6 +18,8 @@ host (their launches); ``warp_kernel_ms_per_step`` and ``torch_kernel_ms_per_ste
 simulation's Warp kernels (named with Warp's module hash) and the managers' and policy-side torch kernels.
 ``--compile-managers`` profiles the env step with ``env.compile_managers`` (TorchInductor's kernels for the
 termination, reward and observation managers; compiled in the warm-up steps), to tell where their time goes.
+``--graph-managers`` profiles the env step with ``env.graph_managers``: the physics as the simulation's own Warp
+graph, then the managers replayed as one CUDA graph (captured in the warm-up steps).
 
 ``--env --env-physics`` profiles the physics step alone (``sim.step()``, the Warp graph) of the env's simulation
 after 20 env steps: the same kernels as the physics alone, in the contacts of a standing robot holding its object
@@ -30,8 +32,11 @@ every per-step figure is per env step (a replay holds ``env_steps_per_replay`` o
 
 Every profile also says how long the GPU sat idle within the profiled steps (``idle_ms_per_step`` beside
 ``busy_ms_per_step``), which activities it waited for (``idle_before``), and how many copies and memsets the steps
-hold: kernel time alone does not tell why a replayed step takes longer than its kernels. ``--trace PATH`` writes
-the profiled steps as a Chrome trace too, for a look at the timeline.
+hold: kernel time alone does not tell why a replayed step takes longer than its kernels. The idle time is also split
+by what the GPU waited to run: ``idle_before_warp_ms_per_step`` ahead of Warp kernels (the physics and the tactile
+model), ``idle_before_other_ms_per_step`` ahead of the rest (the managers' and the policy's torch kernels, copies,
+memsets); on an eager env step the second is the GPU waiting for the host to launch the managers' ops.
+``--trace PATH`` writes the profiled steps as a Chrome trace too, for a look at the timeline.
 
 ``--conditional-probe N`` profiles no simulation but a graph that runs one tiny kernel N times in a
 ``wp.capture_while`` loop, the conditional node MuJoCo Warp runs its solver iterations in, and reports how many of
@@ -129,14 +134,18 @@ def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, t
     ]
 
 
-def timeline(activities: list[tuple[str, float, float]], steps: int, top: int) -> dict:
+def timeline(
+    activities: list[tuple[str, float, float]], steps: int, top: int, warp_names: frozenset[str] = frozenset()
+) -> dict:
     """What the GPU did and did not do over ``steps`` env steps, from its activities ``(name, start_us, end_us)``
-    (kernels, copies, memsets; any order, any stream).
+    (kernels, copies, memsets; any order, any stream); ``warp_names`` are the activities that are Warp kernels.
 
     ``busy_ms_per_step`` is the union of the activities' spans, ``idle_ms_per_step`` the time between the first
     start and the last end that no activity covers: on a replayed graph, the GPU waiting between dependent nodes.
     Each idle stretch is charged to the activity that starts after it (what the GPU waited to run), grouped by name
-    in ``idle_before``, largest first; ``copies_per_step`` and ``memsets_per_step`` count the non-kernel nodes."""
+    in ``idle_before``, largest first, and summed ahead of Warp kernels and ahead of the rest
+    (``idle_before_warp_ms_per_step``, ``idle_before_other_ms_per_step``); ``copies_per_step`` and
+    ``memsets_per_step`` count the non-kernel nodes."""
     spans = sorted((start, end, name) for name, start, end in activities)
     idle_before: dict[str, float] = collections.defaultdict(float)
     idle_count: dict[str, int] = collections.Counter()
@@ -149,6 +158,7 @@ def timeline(activities: list[tuple[str, float, float]], steps: int, top: int) -
             idle_count[name] += 1
         busy += max(0.0, end - max(start, covered_to))
         covered_to = max(covered_to, end)
+    warp_idle = sum(us for name, us in idle_before.items() if name in warp_names)
     kinds = collections.Counter(
         "copy" if "memcpy" in name.lower() else "memset" if "memset" in name.lower() else "kernel"
         for name, _, _ in activities
@@ -156,6 +166,8 @@ def timeline(activities: list[tuple[str, float, float]], steps: int, top: int) -
     return {
         "busy_ms_per_step": round(busy / steps / 1e3, 3),
         "idle_ms_per_step": round(idle / steps / 1e3, 3),
+        "idle_before_warp_ms_per_step": round(warp_idle / steps / 1e3, 3),
+        "idle_before_other_ms_per_step": round((idle - warp_idle) / steps / 1e3, 3),
         "copies_per_step": round(kinds["copy"] / steps, 1),
         "memsets_per_step": round(kinds["memset"] / steps, 1),
         "idle_before": [
@@ -171,15 +183,17 @@ def timeline(activities: list[tuple[str, float, float]], steps: int, top: int) -
 
 def _profile_graph(
     step: Callable[[], object], steps: int, trace: str | None = None
-) -> tuple[dict[str, float], dict[str, int], float, list[tuple[str, float, float]]]:
-    """Kernel time (us) and launches by kernel name over ``steps`` calls of ``step``, the Warp kernels' time, and
-    every GPU activity as ``(name, start_us, end_us)`` (for ``timeline``); ``trace`` also writes a Chrome trace."""
+) -> tuple[dict[str, float], dict[str, int], float, list[tuple[str, float, float]], frozenset[str]]:
+    """Kernel time (us) and launches by kernel name over ``steps`` calls of ``step``, the Warp kernels' time,
+    every GPU activity as ``(name, start_us, end_us)`` and the names of the Warp kernels among them (for
+    ``timeline``); ``trace`` also writes a Chrome trace."""
     from torch.profiler import ProfilerActivity, profile
 
     durations: dict[str, float] = collections.defaultdict(float)
     counts: dict[str, int] = collections.Counter()
     warp_us = 0.0
     activities: list[tuple[str, float, float]] = []
+    warp_names: set[str] = set()
     with profile(activities=[ProfilerActivity.CUDA]) as profiler:
         for _ in range(steps):
             step()
@@ -196,7 +210,8 @@ def _profile_graph(
             counts[name] += 1
             if WARP_KERNEL.search(event.name) or WARP_HASH.search(event.name.split("(")[0]):
                 warp_us += event.device_time
-    return durations, counts, warp_us, activities
+                warp_names.add(name)
+    return durations, counts, warp_us, activities, frozenset(warp_names)
 
 
 def _profile_eager(sim) -> tuple[dict[str, float], dict[str, int]]:
@@ -229,6 +244,11 @@ def main(argv: list[str] | None = None) -> dict:
         action="store_true",
         help="with --env: the physics step alone of the env's simulation after warm-up env steps (its contacts)",
     )
+    parser.add_argument(
+        "--graph-managers",
+        action="store_true",
+        help="with --env: the env step with env.graph_managers (the managers replayed as one CUDA graph)",
+    )
     parser.add_argument("--trace", help="also write the profiled steps as a Chrome trace (JSON) to this path")
     parser.add_argument("--conditional-probe", type=int, default=0, metavar="N",
                         help="profile a capture_while loop of N tiny kernels instead of a simulation")
@@ -247,6 +267,9 @@ def main(argv: list[str] | None = None) -> dict:
     if args.env_physics and (not args.env or args.cuda_graph or args.compile_managers):
         parser.error("--env-physics profiles the env's physics step: pass --env, without --cuda-graph and "
                      "--compile-managers")
+    if args.graph_managers and (not args.env or args.cuda_graph or args.env_physics):
+        parser.error("--graph-managers profiles the env step with its managers' graph: pass --env, without "
+                     "--cuda-graph and --env-physics")
 
     with stdout_to_stderr():
         wp.config.log_level = wp.LOG_WARNING
@@ -262,7 +285,7 @@ def main(argv: list[str] | None = None) -> dict:
         torch.cuda.synchronize()
         step_ms = (time.perf_counter() - start) / (args.steps * env_steps_per_call) * 1e3
         body_runs_before = loop_body_runs(step)
-        durations, counts, warp_us, activities = _profile_graph(step, args.steps, args.trace)
+        durations, counts, warp_us, activities, warp_names = _profile_graph(step, args.steps, args.trace)
         body_runs_profiled = loop_body_runs(step) - body_runs_before
         source, steps = f"torch.profiler over {name}", args.steps * env_steps_per_call
         if not durations and not (args.env or args.rollout or args.conditional_probe):
@@ -277,6 +300,7 @@ def main(argv: list[str] | None = None) -> dict:
         "task": args.task if args.env or args.rollout else None,
         "cuda_graph": args.cuda_graph or args.rollout,
         "compile_managers": args.compile_managers,
+        "graph_managers": args.graph_managers,
         "env_steps_per_replay": env_steps_per_call,
         "source": source,
         "step_ms": round(step_ms, 3),
@@ -285,7 +309,7 @@ def main(argv: list[str] | None = None) -> dict:
         "torch_kernel_ms_per_step": round(kernel_ms - warp_us / steps / 1e3, 3),
         "kernels_per_step": round(sum(counts.values()) / steps, 1),
         "top": _table(durations, counts, steps, args.top),
-        **timeline(activities, steps, args.top),
+        **timeline(activities, steps, args.top, warp_names),
     }
     if args.conditional_probe:
         result["loop_iterations"] = args.conditional_probe
@@ -311,8 +335,9 @@ def _physics_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], 
 
 
 def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str, int]:
-    """(simulation, the env step of ``args.task`` with fixed random actions, eager or replayed after 3 eager
-    warm-up steps, its managers compiled or not, what the profile runs, env steps per call)."""
+    """(simulation, the env step of ``args.task`` with fixed random actions, eager, with the managers' graph or
+    replayed after 3 eager warm-up steps, its managers compiled or not, what the profile runs, env steps per
+    call)."""
     from tac_loco.envs.compiled_managers import compile_managers
     from tac_loco.launch import make_task_env
     from tac_loco.utils.cuda_graph import CapturedGraph
@@ -325,6 +350,9 @@ def _env_step(args: argparse.Namespace) -> tuple[Any, Callable[[], object], str,
         for _ in range(20):
             env.step(actions)
         return env.sim, env.sim.step, "graph replays of the env's physics step (after 20 env steps)", 1
+    if args.graph_managers:
+        env.graph_managers = True  # captured within main's warm-up steps
+        return env.sim, lambda: env.step(actions), "env steps with the managers' graph", 1
     if not args.cuda_graph:
         return env.sim, lambda: env.step(actions), "eager env steps", 1
     for _ in range(3):

@@ -85,6 +85,8 @@ def test_a_benchmark_refuses_a_physics_option_that_is_no_field_naming_the_allowe
         (["--device", "cuda:0", "--env", "--env-physics", "--cuda-graph"], "without --cuda-graph"),
         (["--device", "cuda:0", "--conditional-probe", "5", "--env"], "--conditional-probe N profiles a loop"),
         (["--device", "cuda:0", "--conditional-probe", "-1"], "of N >= 1 kernels alone"),
+        (["--device", "cuda:0", "--graph-managers"], "--graph-managers profiles the env step with its managers'"),
+        (["--device", "cuda:0", "--env", "--graph-managers", "--cuda-graph"], "without --cuda-graph and --env-physics"),
     ],
 )
 def test_physics_profile_refuses_a_bad_combination_before_building_anything(argv, message, capsys):
@@ -112,9 +114,11 @@ def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_i
         ("k_a", 0.0, 4 * ms), ("Memcpy DtoD (Device -> Device)", 2 * ms, 5 * ms), ("Memset (Device)", 8 * ms, 9 * ms),
         ("k_a", 10 * ms, 14 * ms), ("k_b", 20 * ms, 21 * ms),
     ]
-    summary = load("physics_profile").timeline(activities, steps=2, top=5)
+    summary = load("physics_profile").timeline(activities, steps=2, top=5, warp_names=frozenset({"k_a", "k_b"}))
     assert summary["busy_ms_per_step"] == (4 + 1 + 1 + 4 + 1) / 2
     assert summary["idle_ms_per_step"] == (3 + 1 + 6) / 2
+    assert summary["idle_before_warp_ms_per_step"] == (1 + 6) / 2
+    assert summary["idle_before_other_ms_per_step"] == 3 / 2
     assert summary["idle_before"] == [
         {"activity": "k_b", "idle_us_per_step": 3000.0, "waits_per_step": 0.5},
         {"activity": "Memset (Device)", "idle_us_per_step": 1500.0, "waits_per_step": 0.5},
