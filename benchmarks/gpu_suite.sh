@@ -18,7 +18,8 @@
 # other), so the GPU never idles between calls. Each benchmark's JSON line goes to $S/results.jsonl, tagged with its
 # step; stderr goes to $S/log.txt. Collecting fills $OUT within one call's limits (8 files, 60 MiB), in order:
 # results.jsonl, log.txt, the evaluations, per training run (newest first) <task>.tar (its stdout, events, exported
-# policy, config) and its latest checkpoint without env state (tac_loco.rl.slim), files over 15 MiB in parts
+# policy, config) and its latest checkpoint without env state (tac_loco.rl.slim), files over 15 MiB (a long run's
+# tar too) in parts
 # (cat <name>.part.* > <name>); what does not fit is named in progress.txt and comes with a later call.
 # .before/ holds an older commit's src and benchmarks for the before/after pairs.
 # PLAN=plan (the default): PLAN=bench (the benchmarks before and after, the CUDA-only tests, the physics sweep),
@@ -551,8 +552,8 @@ collect() {  # $OUT within the limits, in this order: results and log, evaluatio
   for run_dir in $(runs_newest_first); do
     task=$(basename "$(dirname "$run_dir")")
     [ -f "$S/train_$task.stdout" ] && cp "$S/train_$task.stdout" "$run_dir/train_stdout.log"
-    tar -cf "$work/items/$task.tar" -C "$run_dir" --exclude='model_*.pt' .
-    offer "$work/items/$task.tar" || continue
+    tar -cf "$work/items/$task.tar" -C "$run_dir" --exclude='model_*.pt' . && in_parts "$work/items/$task.tar"
+    offer "$work/items/$task.tar"* || continue
     latest=$(newest_checkpoint "$run_dir")
     [ -n "$latest" ] || continue
     slim="$work/items/${task}_$latest"
@@ -600,12 +601,13 @@ drop_superseded() {  # drop_superseded NEW OLD...: remove each OLD whose non-emp
 unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/, the kernel cache, results, evaluations
   local from=$1 tar task run_dir tmp stamp ckpt
   stamp=$(date +%Y%m%d_%H%M%S)
-  for tar in "$from"/*.tar; do
+  for tar in "$from"/*.tar "$from"/*.tar.part.aa; do  # a run's tar over 15 MiB comes in parts
     [ -f "$tar" ] || continue
+    tar=${tar%.part.aa}
     task=$(basename "$tar" .tar)
     [ "$task" = eval ] && continue
     run_dir="runs/$task/$RUN" tmp=$(mktemp -d)
-    mkdir -p "$run_dir" && tar -xf "$tar" -C "$tmp"
+    mkdir -p "$run_dir" && cat "$tar"* | tar -x -C "$tmp"
     # one per call, gzipped: the console log of a long run is megabytes of text, and every tracked byte travels
     [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log" \
       && gzip -9 "$tmp/train_stdout_$stamp.log"

@@ -296,13 +296,14 @@ def test_gpu_suite_refuses_a_bad_scaling_setting_before_starting_anything(tmp_pa
     assert f"{setting}: bad" in result.stderr
 
 
-def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
+@pytest.mark.parametrize("events_bytes", [6, 16 * 1024 * 1024])
+def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path, events_bytes: int):
     import numpy as np
 
     session, out = tmp_path / "session", tmp_path / "out"
     run_dir = session / "logs" / "tac_loco" / "r0"
     (run_dir / "exported").mkdir(parents=True)
-    (run_dir / "events.out.tfevents.1").write_text("events")
+    (run_dir / "events.out.tfevents.1").write_bytes(b"e" * events_bytes)  # a long run's tar is over 15 MiB
     (session / "results.jsonl").write_text('{"step": "env_4096"}\n')
     (session / "log.txt").write_text("log\n")
     (session / "train_tac_loco.stdout").write_text("train: done\n")
@@ -315,14 +316,17 @@ def test_gpu_suite_collects_results_runs_and_big_checkpoints_in_parts(tmp_path):
                             cwd=BENCHMARKS.parent, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     names = sorted(path.name for path in out.iterdir())
-    assert names == ["log.txt", "results.jsonl", "tac_loco.tar", "tac_loco_model_10.pt.part.aa",
+    tar_names = ["tac_loco.tar"] if events_bytes < 1024 else ["tac_loco.tar.part.aa", "tac_loco.tar.part.ab"]
+    assert names == ["log.txt", "results.jsonl", *tar_names, "tac_loco_model_10.pt.part.aa",
                      "tac_loco_model_10.pt.part.ab"]
     joined = tmp_path / "joined.pt"
-    joined.write_bytes(b"".join((out / name).read_bytes() for name in names[3:]))
+    joined.write_bytes(b"".join((out / name).read_bytes() for name in names if name.startswith("tac_loco_model")))
     slim = torch.load(joined, weights_only=False)
     assert slim["iter"] == 10 and "env_state" not in slim["infos"]
     assert torch.equal(slim["actor_state_dict"]["w"], weights["w"])
-    tar = subprocess.run(["tar", "-tf", str(out / "tac_loco.tar")], check=True, capture_output=True, text=True)
+    whole = tmp_path / "whole.tar"
+    whole.write_bytes(b"".join((out / name).read_bytes() for name in tar_names))
+    tar = subprocess.run(["tar", "-tf", str(whole)], check=True, capture_output=True, text=True)
     listed = tar.stdout
     assert "./train_stdout.log" in listed and "./events.out.tfevents.1" in listed and "model_" not in listed
 
@@ -417,7 +421,8 @@ def test_precompile_puts_another_source_tree_first_and_names_a_tree_without_the_
         precompile.compile_env(tmp_path / "cache", tmp_path / "empty")
 
 
-def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
+@pytest.mark.parametrize("tar_in_parts", [False, True])
+def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path, tar_in_parts: bool):
     files_at, repo = tmp_path / "files", tmp_path / "repo"
     files_at.mkdir()
     staged = tmp_path / "staged"
@@ -425,6 +430,11 @@ def test_gpu_suite_unpacks_a_call_into_the_run_directory(tmp_path):
     (staged / "train_stdout.log").write_text("train: done\n")
     (staged / "exported" / "policy.pt").write_text("policy")
     subprocess.run(["tar", "-cf", str(files_at / "tac_loco.tar"), "-C", str(staged), "."], check=True)
+    if tar_in_parts:  # as collect splits a tar over 15 MiB
+        whole = (files_at / "tac_loco.tar").read_bytes()
+        (files_at / "tac_loco.tar").unlink()
+        (files_at / "tac_loco.tar.part.aa").write_bytes(whole[:3000])
+        (files_at / "tac_loco.tar.part.ab").write_bytes(whole[3000:])
     checkpoint = tmp_path / "model_10.pt"
     torch.save({"iter": 10, "w": torch.arange(100_000)}, checkpoint)
     data = checkpoint.read_bytes()
