@@ -15,6 +15,10 @@ left out), on the masked reset path that CUDA always takes: on the GPU the manag
 returns (the host's launches) and until the GPU has run them (medians). Close together, the host's launches set the
 step's pace and a graph of the launches should pay; far apart, the GPU's work does. With ``--graph-managers`` the
 same pair is reported for that step (``managers_graph_host_ms_per_step``, ``managers_graph_synced_ms_per_step``).
+``physics_in_env_ms_per_step`` times the physics inside another loop of eager env steps (CUDA events around each
+``sim.step()``) and ``physics_in_env_share`` is its share of that loop's time: the physics the env step runs, on
+the worlds its resets keep standing, where ``physics_env_steps_per_s`` times the simulation left to itself after
+the env steps (its robots may lie fallen, in other contacts); ``--graph-managers`` adds the pair for that step.
 ``--op-census TOP`` adds ``torch_ops_by_function``: the TOP ``file:function`` of ``tac_loco`` that dispatch the most
 of those ops (the innermost frame of each), the map of where fusing kernels would pay.
 With ``--cuda-graph`` (CUDA only), ``graph_env_steps_per_s`` times the same env step captured once as a CUDA graph
@@ -88,6 +92,39 @@ def _paced_ms(function: Callable[[], object], steps: int, device: str) -> tuple[
         _synchronize(device)
         finished.append(time.perf_counter() - start)
     return 1e3 * statistics.median(returned), 1e3 * statistics.median(finished)
+
+
+def _physics_inside(env: ManagerBasedRlEnv, step: Callable[[], object], steps: int, device: str) -> tuple[float, float]:
+    """(ms a step of the physics inside ``steps`` calls of ``step``, ms a step of those calls).
+
+    The physics is timed where the env step runs it, on the states its resets keep the worlds in (standing robots
+    holding their objects), not on a simulation left to run on its own after the env steps, whose robots may have
+    fallen: ``physics_env_steps_per_s`` times the latter. On CUDA two events around each ``sim.step()`` (no host
+    wait inside the loop; Warp's blocking stream keeps order with torch's default one), on the CPU the clock."""
+    original = env.sim.step
+    cuda = device.startswith("cuda")
+    events: list[tuple[torch.cuda.Event, torch.cuda.Event]] = []
+    seconds: list[float] = []
+
+    def timed_physics() -> None:
+        if cuda:
+            start, end = torch.cuda.Event(enable_timing=True), torch.cuda.Event(enable_timing=True)
+            start.record()
+            original()
+            end.record()
+            events.append((start, end))
+        else:
+            started = time.perf_counter()
+            original()
+            seconds.append(time.perf_counter() - started)
+
+    env.sim.step = timed_physics
+    try:
+        loop_s = _timed(step, steps, device)
+    finally:
+        del env.sim.step  # the class's method again
+    physics_ms = sum(start.elapsed_time(end) for start, end in events) if cuda else 1e3 * sum(seconds)
+    return physics_ms / steps, 1e3 * loop_s / steps
 
 
 def _synchronize(device: str) -> None:
@@ -212,6 +249,8 @@ def main(argv: list[str] | None = None) -> dict:
         _timed(lambda: env.step(actions), args.warmup, args.device)
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
         host_ms, synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
+        phase("physics inside the env steps")
+        inside_ms, inside_step_ms = _physics_inside(env, lambda: env.step(actions), args.steps, args.device)
         phase("physics steps")
         physics_s = _timed(env.sim.step, args.steps, args.device)
         phase("host syncs and op count")
@@ -228,6 +267,9 @@ def main(argv: list[str] | None = None) -> dict:
             _timed(lambda: env.step(actions), args.warmup, args.device)
             managers_graph_s = _timed(lambda: env.step(actions), args.steps, args.device)
             graph_host_ms, graph_synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
+            graph_inside_ms, graph_inside_step_ms = _physics_inside(
+                env, lambda: env.step(actions), args.steps, args.device
+            )
             env.graph_managers = False  # the whole-step capture below records the managers itself
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             phase("whole-step graph")
@@ -248,6 +290,8 @@ def main(argv: list[str] | None = None) -> dict:
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
         "host_ms_per_step": round(host_ms, 3),
         "synced_ms_per_step": round(synced_ms, 3),
+        "physics_in_env_ms_per_step": round(inside_ms, 3),
+        "physics_in_env_share": round(inside_ms / inside_step_ms, 4),
         "host_syncs": syncs,
         "torch_ops_per_step": ops.count,
     }
@@ -263,6 +307,8 @@ def main(argv: list[str] | None = None) -> dict:
         result["managers_graph_compiled"] = args.compile_managers
         result["managers_graph_host_ms_per_step"] = round(graph_host_ms, 3)
         result["managers_graph_synced_ms_per_step"] = round(graph_synced_ms, 3)
+        result["managers_graph_physics_in_env_ms_per_step"] = round(graph_inside_ms, 3)
+        result["managers_graph_physics_in_env_share"] = round(graph_inside_ms / graph_inside_step_ms, 4)
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

@@ -169,6 +169,25 @@ def test_env_benchmark_paced_steps_tell_the_hosts_time_from_the_devices(monkeypa
 def test_env_benchmark_reports_the_eager_steps_host_and_synced_times():
     result = load("env").main(["--num-envs", "2", "--steps", "2", "--warmup", "1", "--device", "cpu"])
     assert 0.0 < result["host_ms_per_step"] <= result["synced_ms_per_step"]
+    assert result["physics_in_env_ms_per_step"] > 0.0 and 0.0 < result["physics_in_env_share"] < 1.0
+
+
+def test_env_benchmark_times_the_physics_inside_the_env_steps_and_restores_the_step():
+    env_benchmark = load("env")
+
+    class Simulation:
+        def step(self) -> None:
+            time.sleep(0.004)
+
+    class Env:
+        sim = Simulation()
+
+    env = Env()
+    physics_ms, step_ms = env_benchmark._physics_inside(
+        env, lambda: (env.sim.step(), time.sleep(0.006)), 3, "cpu"
+    )
+    assert 4.0 <= physics_ms < step_ms and step_ms >= 10.0
+    assert env.sim.step.__func__ is Simulation.step
 
 
 def _train_benchmark_rank(rank: int) -> dict:
