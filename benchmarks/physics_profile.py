@@ -35,7 +35,7 @@ Every profile also says how long the GPU sat idle within the profiled steps (``i
 hold: kernel time alone does not tell why a replayed step takes longer than its kernels. The idle time is also split
 by what the GPU waited to run: ``idle_before_warp_ms_per_step`` ahead of Warp kernels (the physics and the tactile
 model), ``idle_before_other_ms_per_step`` ahead of the rest (the managers' and the policy's torch kernels, copies,
-memsets); on an eager env step the second is the GPU waiting for the host to launch the managers' ops.
+memsets); on an eager env step the second holds the GPU's waits for the host's launches of the managers' ops.
 ``--trace PATH`` writes the profiled steps as a Chrome trace too, for a look at the timeline.
 
 ``--conditional-probe N`` profiles no simulation but a graph that runs one tiny kernel N times in a
