@@ -555,7 +555,7 @@ def test_gpu_suite_refuses_an_unknown_graph_setting_before_starting_anything(tmp
 
 
 @pytest.mark.parametrize(("setting", "value", "allowed"), [
-    ("PROFILES", "graph fizz", "eager compiled graph physics env_physics rollout conditional"),
+    ("PROFILES", "graph fizz", "eager compiled graph managers physics env_physics rollout conditional"),
     ("UPDATE_BENCH", "tf32 8192", "base tf32 16384 tf32_16384 cap10"),
     ("EVAL_BASE", "0 yes", "0 1"),
 ])
