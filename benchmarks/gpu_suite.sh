@@ -607,7 +607,7 @@ unpack() {  # unpack FILES_AT (here, after a call): runs into runs/<task>/<RUN>/
     task=$(basename "$tar" .tar)
     [ "$task" = eval ] && continue
     run_dir="runs/$task/$RUN" tmp=$(mktemp -d)
-    mkdir -p "$run_dir" && cat "$tar"* | tar -x -C "$tmp"
+    mkdir -p "$run_dir" && { if [ -f "$tar" ]; then cat "$tar"; else cat "$tar".part.*; fi; } | tar -x -C "$tmp"
     # one per call, gzipped: the console log of a long run is megabytes of text, and every tracked byte travels
     [ -f "$tmp/train_stdout.log" ] && mv "$tmp/train_stdout.log" "$tmp/train_stdout_$stamp.log" \
       && gzip -9 "$tmp/train_stdout_$stamp.log"
