@@ -127,6 +127,19 @@ def _physics_inside(env: ManagerBasedRlEnv, step: Callable[[], object], steps: i
     return physics_ms / steps, 1e3 * loop_s / steps
 
 
+def _pacing(env: ManagerBasedRlEnv, step: Callable[[], object], steps: int, device: str) -> dict[str, float]:
+    """One env step's ``host_ms_per_step``, ``synced_ms_per_step`` (``_paced_ms``), ``physics_in_env_ms_per_step``
+    and ``physics_in_env_share`` (``_physics_inside``), rounded as the JSON line reports them."""
+    host_ms, synced_ms = _paced_ms(step, steps, device)
+    inside_ms, loop_ms = _physics_inside(env, step, steps, device)
+    return {
+        "host_ms_per_step": round(host_ms, 3),
+        "synced_ms_per_step": round(synced_ms, 3),
+        "physics_in_env_ms_per_step": round(inside_ms, 3),
+        "physics_in_env_share": round(inside_ms / loop_ms, 4),
+    }
+
+
 def _synchronize(device: str) -> None:
     if device.startswith("cuda"):
         torch.cuda.synchronize(device)
@@ -248,9 +261,8 @@ def main(argv: list[str] | None = None) -> dict:
         phase("eager env steps")
         _timed(lambda: env.step(actions), args.warmup, args.device)
         env_s = _timed(lambda: env.step(actions), args.steps, args.device)
-        host_ms, synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
-        phase("physics inside the env steps")
-        inside_ms, inside_step_ms = _physics_inside(env, lambda: env.step(actions), args.steps, args.device)
+        phase("paced env steps and the physics inside them")
+        pacing = _pacing(env, lambda: env.step(actions), args.steps, args.device)
         phase("physics steps")
         physics_s = _timed(env.sim.step, args.steps, args.device)
         phase("host syncs and op count")
@@ -266,10 +278,7 @@ def main(argv: list[str] | None = None) -> dict:
             env.graph_managers = True
             _timed(lambda: env.step(actions), args.warmup, args.device)
             managers_graph_s = _timed(lambda: env.step(actions), args.steps, args.device)
-            graph_host_ms, graph_synced_ms = _paced_ms(lambda: env.step(actions), args.steps, args.device)
-            graph_inside_ms, graph_inside_step_ms = _physics_inside(
-                env, lambda: env.step(actions), args.steps, args.device
-            )
+            graph_pacing = _pacing(env, lambda: env.step(actions), args.steps, args.device)
             env.graph_managers = False  # the whole-step capture below records the managers itself
         if args.cuda_graph:  # last: eager steps after a capture would rebind the state the graph replays
             phase("whole-step graph")
@@ -288,10 +297,7 @@ def main(argv: list[str] | None = None) -> dict:
         "physics_env_steps_per_s": round(args.steps * args.num_envs / physics_s),
         "manager_overhead": round(env_s / physics_s - 1.0, 4),
         "manager_ms_per_step": round((env_s - physics_s) / args.steps * 1e3, 3),
-        "host_ms_per_step": round(host_ms, 3),
-        "synced_ms_per_step": round(synced_ms, 3),
-        "physics_in_env_ms_per_step": round(inside_ms, 3),
-        "physics_in_env_share": round(inside_ms / inside_step_ms, 4),
+        **pacing,
         "host_syncs": syncs,
         "torch_ops_per_step": ops.count,
     }
@@ -305,10 +311,7 @@ def main(argv: list[str] | None = None) -> dict:
         result["managers_graph_env_steps_per_s"] = round(args.steps * args.num_envs / managers_graph_s)
         result["managers_graph_physics_share"] = round(physics_s / managers_graph_s, 4)
         result["managers_graph_compiled"] = args.compile_managers
-        result["managers_graph_host_ms_per_step"] = round(graph_host_ms, 3)
-        result["managers_graph_synced_ms_per_step"] = round(graph_synced_ms, 3)
-        result["managers_graph_physics_in_env_ms_per_step"] = round(graph_inside_ms, 3)
-        result["managers_graph_physics_in_env_share"] = round(graph_inside_ms / graph_inside_step_ms, 4)
+        result.update({f"managers_graph_{key}": value for key, value in graph_pacing.items()})
     if args.cuda_graph:
         result["graph_env_steps_per_s"] = round(args.steps * args.num_envs / graph_s)
         result["graph_physics_share"] = round(physics_s / graph_s, 4)

@@ -134,9 +134,7 @@ def _table(durations_us: dict[str, float], counts: dict[str, int], steps: int, t
     ]
 
 
-def timeline(
-    activities: list[tuple[str, float, float]], steps: int, top: int, warp_names: frozenset[str] = frozenset()
-) -> dict:
+def timeline(activities: list[tuple[str, float, float]], steps: int, top: int, warp_names: frozenset[str]) -> dict:
     """What the GPU did and did not do over ``steps`` env steps, from its activities ``(name, start_us, end_us)``
     (kernels, copies, memsets; any order, any stream); ``warp_names`` are the activities that are Warp kernels.
 

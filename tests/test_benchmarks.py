@@ -125,7 +125,7 @@ def test_physics_profile_timeline_charges_each_idle_stretch_to_what_runs_after_i
         {"activity": "k_a", "idle_us_per_step": 500.0, "waits_per_step": 0.5},
     ]
     assert (summary["copies_per_step"], summary["memsets_per_step"]) == (0.5, 0.5)
-    assert load("physics_profile").timeline([], steps=1, top=5)["idle_ms_per_step"] == 0.0
+    assert load("physics_profile").timeline([], steps=1, top=5, warp_names=frozenset())["idle_ms_per_step"] == 0.0
 
 
 def test_env_benchmark_counts_the_kernel_launching_ops_of_the_masked_step():
