@@ -40,6 +40,8 @@ def test_paper_config_trains_two_iterations_and_logs(tmp_path) -> None:
     }
     assert expected <= tags, expected - tags
     assert [e.step for e in events.Scalars("Loss/kl")] == [1]
+    # rsl_rl's logger writes the learning rate beside the update's losses: once an iteration, not once more from them
+    assert [e.step for e in events.Scalars("Loss/learning_rate")] == [0, 1]
 
 
 def test_checkpoint_restores_the_update_counter(tmp_path) -> None:

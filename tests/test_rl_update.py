@@ -16,8 +16,8 @@ from tac_loco.rl.ppo import PPO_LOSS_KEYS, TwoStreamPPO, mixed_surrogate
 from tac_loco.rl.runner import TacLocoRunner
 
 
-def plain_update(alg: TwoStreamPPO) -> dict[str, float]:
-    """One PPO update as written before the sync-free rewrite."""
+def plain_update(alg: TwoStreamPPO) -> tuple[dict[str, float], float]:
+    """One PPO update as written before the sync-free rewrite: its mean losses and the learning rate it ends at."""
     parameters = chain(alg.actor.parameters(), alg.critic.parameters())
     optimizer = torch.optim.Adam(parameters, lr=alg.learning_rate, foreach=False)
     optimizer.load_state_dict(alg.optimizer.state_dict())  # the moments of the updates so far
@@ -54,7 +54,7 @@ def plain_update(alg: TwoStreamPPO) -> dict[str, float]:
         for key, value in zip(sums, values, strict=True):
             sums[key] += value
     num = alg.num_learning_epochs * alg.num_mini_batches
-    return {**{key: value / num for key, value in sums.items()}, "learning_rate": learning_rate}
+    return {key: value / num for key, value in sums.items()}, learning_rate
 
 
 def _collected_rollout() -> TwoStreamPPO:
@@ -80,10 +80,11 @@ def test_sync_free_update_matches_the_plain_update() -> None:
     torch.manual_seed(5)  # the same mini-batch permutation for both
     fast_losses = fast._update_ppo()
     torch.manual_seed(5)
-    plain_losses = plain_update(plain)
+    plain_losses, plain_learning_rate = plain_update(plain)
     for key, value in plain_losses.items():
         assert fast_losses[key] == pytest.approx(value, rel=1e-4, abs=1e-6), key
-    assert fast.learning_rate == pytest.approx(plain_losses["learning_rate"], rel=1e-12)
+    assert fast_losses.keys() == {*PPO_LOSS_KEYS, "beta", "roa_coef"}
+    assert fast.learning_rate == pytest.approx(plain_learning_rate, rel=1e-12)
     updated = {**fast.actor.state_dict(), **fast.critic.state_dict()}
     reference = {**plain.actor.state_dict(), **plain.critic.state_dict()}
     for name, value in updated.items():

@@ -285,7 +285,7 @@ class TwoStreamPPO(PPO):
         sums = self._graphed_update() if self.graph_update else self._ppo_loss_sums()
         means = (sums / (self.num_learning_epochs * self.num_mini_batches)).tolist()
         losses = dict(zip(PPO_LOSS_KEYS, means, strict=True))
-        return {**losses, "beta": beta, "roa_coef": roa_coef, "learning_rate": self.learning_rate}
+        return {**losses, "beta": beta, "roa_coef": roa_coef}  # the runner logs the learning rate itself
 
     def _graphed_update(self) -> torch.Tensor:
         """``_ppo_loss_sums`` on the update stream: eager the first time (it makes the optimizer state), replayed
